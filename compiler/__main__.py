@@ -1,0 +1,6 @@
+"""`python -m mdsl` is `mdslc`."""
+import sys
+
+from .cli import main
+
+sys.exit(main())
