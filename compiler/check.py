@@ -1,0 +1,769 @@
+"""Semantic checks: `ast.File` -> `scene.Scene`, with every default resolved.
+
+Two passes. The first walks the commands in source order and checks each on its own (known
+command, argument count, numbers, ranges, order: `\\constraint` after a `\\region`, `\\density`
+after `\\fluid`). The second runs once the whole file is read, because a name may be used before
+it is defined (`\\fluid{water}{tank}` above `\\region{tank}{box}`): it builds the geometry of
+each region, settles the dimension, resolves region names and checks how regions relate
+(overlaps, domain containment, a fluid region too small for one particle). Every error of both
+passes is reported; `check` returns None when there was any.
+
+See docs/language.md for the language these checks define.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple
+
+from . import ast
+from .diagnostics import DiagnosticSink, Span, closest, did_you_mean, whole_file
+from .scene import Ball, Box, Fluid, Geometry, Region, Scene, Segment, Value, Vector, Wall
+
+
+@dataclass(frozen=True)
+class _Syntax:
+    """How a command is written: its argument names (for messages) and an example (for help)."""
+    params: Tuple[str, ...]
+    example: str
+
+
+_COMMANDS: Dict[str, _Syntax] = {
+    "system": _Syntax(("name",), r"\system{dam_break}"),
+    "region": _Syntax(("name", "shape"), r"\region{tank}{rectangle}"),
+    "constraint": _Syntax(("axis", "a, b"), r"\constraint{x}{0, 0.5}"),
+    "center": _Syntax(("x, y[, z]",), r"\center{0.5, 0.5}"),
+    "radius": _Syntax(("r",), r"\radius{0.1}"),
+    "fluid": _Syntax(("name", "region"), r"\fluid{water}{fluid_zone}"),
+    "density": _Syntax(("rho0",), r"\density{1000}"),
+    "viscosity": _Syntax(("mu",), r"\viscosity{0.001}"),
+    "smoothing": _Syntax(("h",), r"\smoothing{0.02}"),
+    "boundary": _Syntax(("region",), r"\boundary{walls}"),
+    "parameter": _Syntax(("name", "value"), r"\parameter{g}{9.81}"),
+    "spacing": _Syntax(("dx",), r"\spacing{0.015}"),
+    "soundspeed": _Syntax(("c0",), r"\soundspeed{40}"),
+    "endtime": _Syntax(("t",), r"\endtime{2}"),
+    "output": _Syntax(("dt",), r"\output{0.02}"),
+    "domain": _Syntax(("region",), r"\domain{tank}"),
+    "kernel": _Syntax(("name",), r"\kernel{wendland_c2}"),
+}
+
+_REQUIRED = ("system", "fluid", "density", "smoothing")
+_ONCE = ("system", "density", "viscosity", "smoothing", "spacing", "soundspeed", "endtime",
+         "output", "domain", "kernel")
+
+# Shape word -> geometry kind. Synonyms exist because the dimension comes from the constraints
+# (a `rectangle` with a z constraint is a box), not from the word.
+_SHAPES = {"rectangle": "box", "box": "box", "line": "line", "circle": "ball", "sphere": "ball"}
+_KERNELS = ("wendland_c2", "cubic_spline")
+_AXES = ("x", "y", "z")
+
+# Range rules of numeric values: rule -> (test, how the requirement reads in a message).
+_RULES = {
+    "positive": (lambda v: v > 0, "greater than 0"),
+    "nonnegative": (lambda v: v >= 0, "0 or more"),
+    "courant": (lambda v: 0 < v <= 1, "greater than 0 and at most 1"),
+    "count": (lambda v: v >= 1 and v == int(v), "a whole number, 1 or more"),
+}
+# Single-number commands: command -> (what it is, rule).
+_NUMERIC = {
+    "density": ("the density", "positive"),
+    "viscosity": ("the viscosity", "nonnegative"),
+    "smoothing": ("the smoothing length", "positive"),
+    "spacing": ("the particle spacing", "positive"),
+    "soundspeed": ("the speed of sound", "positive"),
+    "endtime": ("the end time", "positive"),
+    "output": ("the output interval", "positive"),
+}
+# \parameter names -> (rule, default; None: derived from h and dx).
+_PARAMETERS = {
+    "g": ("nonnegative", 0.0),
+    "alpha": ("nonnegative", 0.01),
+    "delta": ("nonnegative", 0.1),
+    "cfl": ("courant", 0.2),
+    "layers": ("count", None),
+}
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+def check(tree: ast.File, sink: DiagnosticSink) -> Optional[Scene]:
+    """Check a parsed file; the resolved `Scene`, or None after reporting every error to `sink`."""
+    return _Checker(tree, sink).run()
+
+
+# --- pieces of arguments ----------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class _Piece:
+    """Stripped text of an argument, or of one comma-separated part of it, with its own span."""
+    text: str
+    span: Span
+
+
+def _part(arg: ast.Arg, start: int, text: str) -> _Piece:
+    """`text`, found at offset `start` of the argument, stripped and with its own span."""
+    if not arg.text.strip():
+        return _Piece("", arg.span)        # an empty argument: point at its braces
+    col = arg.span.col + start + len(text) - len(text.lstrip())
+    return _Piece(text.strip(), Span(arg.span.file, arg.span.line, col, col + len(text.strip())))
+
+
+def _whole(arg: ast.Arg) -> _Piece:
+    return _part(arg, 0, arg.text)
+
+
+def _pieces(arg: ast.Arg) -> List[_Piece]:
+    """The comma-separated parts of an argument, each stripped, each with its exact span."""
+    out, start = [], 0
+    for text in arg.text.split(","):
+        out.append(_part(arg, start, text))
+        start += len(text) + 1
+    return out
+
+
+def _found(text: str) -> str:
+    return f"'{text}'" if text else "nothing"
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def _at(span: Span) -> str:
+    return f"{span.file}:{span.line}:{span.col}"
+
+
+# --- geometry helpers -------------------------------------------------------------------------
+
+def _bounds(g: Geometry) -> Tuple[Vector, Vector]:
+    """Axis-aligned bounding box of a geometry."""
+    if isinstance(g, Box):
+        return g.lo, g.hi
+    if isinstance(g, Segment):
+        return (tuple(map(min, g.a, g.b)), tuple(map(max, g.a, g.b)))
+    return (tuple(c - g.radius for c in g.center), tuple(c + g.radius for c in g.center))
+
+
+def _describe(g: Geometry) -> str:
+    if isinstance(g, Box):
+        return ", ".join(f"{a} {_fmt(l)}..{_fmt(h)}" for a, l, h in zip(_AXES, g.lo, g.hi))
+    if isinstance(g, Segment):
+        return f"from {_point(g.a)} to {_point(g.b)}"
+    return f"centre {_point(g.center)}, radius {_fmt(g.radius)}"
+
+
+def _point(p: Vector) -> str:
+    return "(" + ", ".join(map(_fmt, p)) + ")"
+
+
+def _height(g: Geometry, dim: int) -> float:
+    """Extent along the vertical axis (y in 2D, z in 3D): the H_max of the sound-speed default."""
+    lo, hi = _bounds(g)
+    return hi[dim - 1] - lo[dim - 1]
+
+
+def _dist_to_box(p: Vector, lo: Vector, hi: Vector) -> float:
+    return math.sqrt(sum(max(l - x, 0.0, x - h) ** 2 for x, l, h in zip(p, lo, hi)))
+
+
+def _dist_to_segment(p: Vector, a: Vector, b: Vector) -> float:
+    ab = [bi - ai for ai, bi in zip(a, b)]
+    t = sum((pi - ai) * d for pi, ai, d in zip(p, a, ab)) / sum(d * d for d in ab)
+    t = min(1.0, max(0.0, t))
+    return math.dist(p, [ai + t * d for ai, d in zip(a, ab)])
+
+
+def _segment_enters_box(a: Vector, b: Vector, lo: Vector, hi: Vector) -> bool:
+    """Whether segment a-b meets the open box (lo, hi) (Liang-Barsky clipping)."""
+    t0, t1 = 0.0, 1.0
+    for ai, bi, l, h in zip(a, b, lo, hi):
+        d = bi - ai
+        if d == 0.0:
+            if not l < ai < h:
+                return False
+            continue
+        ta, tb = sorted(((l - ai) / d, (h - ai) / d))
+        t0, t1 = max(t0, ta), min(t1, tb)
+    return t0 < t1
+
+
+def _enters_interior(wall: Geometry, fluid: Geometry) -> bool:
+    """Whether a wall's geometry meets the interior of the fluid region. Touching the fluid's
+    edge is not overlap (the seed's floor lies on the water column's bottom edge), so every test
+    is strict, with a tolerance of 1e-9 of the fluid's size against rounding."""
+    lo, hi = _bounds(fluid)
+    tol = 1e-9 * max(h - l for l, h in zip(lo, hi))
+    if isinstance(fluid, Box):
+        ilo, ihi = tuple(l + tol for l in lo), tuple(h - tol for h in hi)
+        if isinstance(wall, Box):
+            return all(wl < h and wh > l for wl, wh, l, h in zip(wall.lo, wall.hi, ilo, ihi))
+        if isinstance(wall, Segment):
+            return _segment_enters_box(wall.a, wall.b, ilo, ihi)
+        return _dist_to_box(wall.center, ilo, ihi) < wall.radius
+    reach = fluid.radius - tol
+    if isinstance(wall, Box):
+        return _dist_to_box(fluid.center, wall.lo, wall.hi) < reach
+    if isinstance(wall, Segment):
+        return _dist_to_segment(fluid.center, wall.a, wall.b) < reach
+    return math.dist(fluid.center, wall.center) < reach + wall.radius
+
+
+def _contains(outer: Box, g: Geometry) -> bool:
+    lo, hi = _bounds(g)
+    tol = 1e-9 * max(h - l for l, h in zip(outer.lo, outer.hi))
+    return all(ol - tol <= l and h <= oh + tol
+               for ol, oh, l, h in zip(outer.lo, outer.hi, lo, hi))
+
+
+# --- the checker ------------------------------------------------------------------------------
+
+@dataclass
+class _RegionDraft:
+    """A region as read so far; its geometry is built once the whole file is read."""
+    name: str
+    kind: Optional[str]        # "box" | "line" | "ball"; None: unknown shape (already reported)
+    shape: str                 # the word as written
+    command: ast.Command
+    axes: Dict[str, Tuple[Tuple[float, float], Span]] = field(default_factory=dict)
+    center: Optional[Tuple[Vector, Span]] = None
+    radius: Optional[Tuple[float, Span]] = None
+    broken: bool = False       # one of its commands had an error: no geometry, no more errors
+
+
+@dataclass(frozen=True)
+class _Ref:
+    """A use of a region name: `\\fluid`, `\\boundary`, `\\domain`."""
+    name: str
+    span: Span
+    command: ast.Command
+
+
+class _Checker:
+    """State of one `check` call (never shared)."""
+
+    def __init__(self, tree: ast.File, sink: DiagnosticSink):
+        self.tree, self.sink = tree, sink
+        self.errors_before = len(sink.errors)
+        self.seen: Dict[str, ast.Command] = {}          # first use of each command
+        self.regions: Dict[str, _RegionDraft] = {}
+        self.current: Optional[_RegionDraft] = None     # target of \constraint, \center, \radius
+        self.system: Optional[str] = None
+        self.fluid_name = ""
+        self.fluid: Optional[_Ref] = None               # the first \fluid and its region
+        self.values: Dict[str, Value] = {}              # numeric commands and parameters
+        self.params: Dict[str, ast.Command] = {}
+        self.walls: List[_Ref] = []
+        self.domain: Optional[_Ref] = None
+        self.kernel: Optional[str] = None
+        # Names a misspelling was probably meant as: no second error saying they are missing.
+        self.meant: set = set()
+
+    def error(self, message: str, span: Optional[Span], **kw) -> None:
+        self.sink.error(message, span, **kw)
+
+    # --- pass 1: each command on its own ---
+
+    def run(self) -> Optional[Scene]:
+        for cmd in self.tree.commands:
+            syntax = _COMMANDS.get(cmd.name)
+            if syntax is None:
+                hint = did_you_mean(cmd.name, _COMMANDS, prefix="\\")
+                self.meant.add(closest(cmd.name, _COMMANDS))
+                self.error(f"unknown command '\\{cmd.name}'", cmd.name_span,
+                           helps=[hint] if hint else
+                           ["see docs/language.md for the list of commands"])
+                continue
+            first = self.seen.setdefault(cmd.name, cmd)
+            if len(cmd.args) != len(syntax.params):
+                self._arg_count(cmd, syntax)
+                continue
+            if cmd.name in _ONCE and first is not cmd:
+                self.error(f"'\\{cmd.name}' is given more than once", cmd.name_span,
+                           notes=[f"first given at {_at(first.span)}"],
+                           helps=["keep only one of them"])
+                continue
+            getattr(self, "on_" + cmd.name)(cmd)
+        return self.finish()
+
+    def _arg_count(self, cmd: ast.Command, syntax: _Syntax) -> None:
+        n = len(syntax.params)
+        form = "".join("{" + p + "}" for p in syntax.params)
+        found = len(cmd.args)
+        span = cmd.args[n].span if found > n else cmd.span
+        self.error(f"'\\{cmd.name}' takes {n} argument{'s' if n != 1 else ''}, {form}, "
+                   f"but {found} {'was' if found == 1 else 'were'} given", span,
+                   helps=[f"write it like '{syntax.example}'"])
+
+    def identifier(self, arg: ast.Arg, what: str) -> Optional[str]:
+        p = _whole(arg)
+        if _IDENTIFIER.match(p.text):
+            return p.text
+        fixed = re.sub(r"\W", "_", p.text)
+        self.error(f"expected {what} (letters, digits and '_', not starting with a digit), "
+                   f"found {_found(p.text)}", p.span,
+                   helps=[f"for example '{fixed}'"] if _IDENTIFIER.match(fixed) else [])
+        return None
+
+    def number(self, p: _Piece) -> Optional[float]:
+        if not _NUMBER.match(p.text):
+            self.error(f"expected a number, found {_found(p.text)}", p.span)
+            return None
+        if not math.isfinite(float(p.text)):
+            self.error(f"number {p.text} is too large", p.span)
+            return None
+        return float(p.text)
+
+    def numbers(self, arg: ast.Arg, counts: Tuple[int, ...]) -> Optional[Tuple[float, ...]]:
+        """A comma-separated list of `counts[0]` (or `counts[1]`, ...) numbers."""
+        pieces = _pieces(arg)
+        if len(pieces) not in counts:
+            want = " or ".join(map(str, counts))
+            self.error(f"expected {want} numbers separated by a comma, "
+                       f"found {_found(arg.text.strip())}", _whole(arg).span)
+            return None
+        values = [self.number(p) for p in pieces]
+        return None if None in values else tuple(values)
+
+    def value(self, arg: ast.Arg, what: str, rule: str) -> Optional[Value]:
+        """One number that must satisfy `rule`, as a `Value` remembering where it was written."""
+        p = _whole(arg)
+        v = self.number(p)
+        if v is None:
+            return None
+        test, requirement = _RULES[rule]
+        if not test(v):
+            self.error(f"{what} must be {requirement}, found {p.text}", p.span)
+            return None
+        return Value(v, p.span)
+
+    def on_system(self, cmd: ast.Command) -> None:
+        self.system = self.identifier(cmd.args[0], "a system name")
+
+    def on_region(self, cmd: ast.Command) -> None:
+        name_arg, shape_arg = cmd.args
+        name = self.identifier(name_arg, "a region name") or _whole(name_arg).text
+        shape = _whole(shape_arg)
+        kind = _SHAPES.get(shape.text)
+        if kind is None:
+            hint = did_you_mean(shape.text, _SHAPES)
+            self.error(f"unknown shape {_found(shape.text)}", shape.span,
+                       notes=["the shapes are: " + ", ".join(_SHAPES)],
+                       helps=[hint] if hint else [])
+        draft = _RegionDraft(name, kind, shape.text, cmd)
+        self.current = draft
+        first = self.regions.get(name)
+        if first is not None:
+            self.error(f"region '{name}' is defined twice", _whole(name_arg).span,
+                       notes=[f"first defined at {_at(first.command.span)}"],
+                       helps=["give each region its own name"])
+        else:
+            self.regions[name] = draft
+
+    def _current_region(self, cmd: ast.Command) -> Optional[_RegionDraft]:
+        if self.current is None:
+            self.error(f"'\\{cmd.name}' comes before any '\\region'", cmd.name_span,
+                       helps=[r"put it after the \region{name}{shape} it belongs to"])
+        return self.current
+
+    def on_constraint(self, cmd: ast.Command) -> None:
+        region = self._current_region(cmd)
+        axis_arg, range_arg = cmd.args
+        axis = _whole(axis_arg)
+        if axis.text not in _AXES:
+            self.error(f"unknown axis {_found(axis.text)}", axis.span,
+                       helps=["the axes are x, y and z"])
+        ab = self.numbers(range_arg, (2,))
+        if region is None:
+            return
+        if (axis.text in _AXES and ab is not None and region.kind is not None
+                and self._constraint_fits(region, axis, ab, range_arg, cmd)):
+            region.axes[axis.text] = (ab, axis.span)
+        else:
+            region.broken = True
+
+    def _constraint_fits(self, region: _RegionDraft, axis: _Piece, ab: Tuple[float, ...],
+                         range_arg: ast.Arg, cmd: ast.Command) -> bool:
+        """Whether a well-formed constraint suits its region; reports why not."""
+        if region.kind == "ball":
+            self.error(f"a {region.shape} region takes no '\\constraint'", cmd.name_span,
+                       helps=[f"give region '{region.name}' a centre and a radius, "
+                              r"like '\center{0.5, 0.5}' and '\radius{0.1}'"])
+            return False
+        if region.kind == "line" and axis.text == "z":
+            self.error("a line region has no z: lines are 2D walls", axis.span,
+                       helps=["for a wall in 3D use a flat box: "
+                              r"'\region{floor}{box}' with '\constraint{z}{0, 0}'"])
+            return False
+        if axis.text in region.axes:
+            first = region.axes[axis.text][1]
+            self.error(f"region '{region.name}' already has a constraint on {axis.text}",
+                       axis.span, notes=[f"first given at {_at(first)}"],
+                       helps=["keep only one of them"])
+            return False
+        a, b = ab
+        if region.kind == "box" and a > b:
+            self.error(f"lower bound {_fmt(a)} is above upper bound {_fmt(b)}",
+                       _whole(range_arg).span,
+                       helps=[f"write the smaller bound first: "
+                              f"'\\constraint{{{axis.text}}}{{{_fmt(b)}, {_fmt(a)}}}'"])
+            return False
+        return True
+
+    def _set_ball_property(self, cmd: ast.Command, value) -> None:
+        """Store the `\\center` or `\\radius` of the current region (None: already reported)."""
+        region = self._current_region(cmd)
+        if region is None:
+            return
+        if region.kind not in ("ball", None):
+            self.error(f"'\\{cmd.name}' applies only to circle and sphere regions; "
+                       f"'{region.name}' is a {region.shape}", cmd.name_span,
+                       helps=[f"give a {region.shape} its extent with "
+                              r"'\constraint{x}{a, b}' lines"])
+            value = None
+        elif getattr(region, cmd.name) is not None:
+            first = getattr(region, cmd.name)[1]
+            self.error(f"region '{region.name}' already has a {cmd.name}", cmd.name_span,
+                       notes=[f"first given at {_at(first)}"], helps=["keep only one of them"])
+            value = None
+        if value is None or region.kind is None:
+            region.broken = True
+        else:
+            setattr(region, cmd.name, value)
+
+    def on_center(self, cmd: ast.Command) -> None:
+        center = self.numbers(cmd.args[0], (2, 3))
+        self._set_ball_property(cmd, center and (center, _whole(cmd.args[0]).span))
+
+    def on_radius(self, cmd: ast.Command) -> None:
+        radius = self.value(cmd.args[0], "the radius", "positive")
+        self._set_ball_property(cmd, radius and (radius.value, radius.span))
+
+    def on_fluid(self, cmd: ast.Command) -> None:
+        if self.fluid is not None:
+            self.error("several fluids in one scene are not supported yet", cmd.name_span,
+                       notes=["one fluid per scene for now; the first is "
+                              f"'{self.fluid_name}' at {_at(self.fluid.command.span)}"])
+            return
+        self.fluid_name = self.identifier(cmd.args[0], "a fluid name") or ""
+        region = _whole(cmd.args[1])
+        self.fluid = _Ref(region.text, region.span, cmd)
+
+    def _numeric(self, cmd: ast.Command) -> None:
+        what, rule = _NUMERIC[cmd.name]
+        v = self.value(cmd.args[0], what, rule)
+        if v is not None:
+            self.values[cmd.name] = v
+
+    def on_density(self, cmd: ast.Command) -> None:
+        if "fluid" not in self.seen:
+            self.error(r"'\density' must follow '\fluid'", cmd.name_span,
+                       helps=[r"write '\fluid{name}{region}' first, then '\density{...}'"])
+        self._numeric(cmd)
+
+    on_viscosity = on_smoothing = on_spacing = on_soundspeed = on_endtime = on_output = _numeric
+
+    def on_boundary(self, cmd: ast.Command) -> None:
+        p = _whole(cmd.args[0])
+        for other in self.walls:
+            if other.name == p.text:
+                self.error(f"region '{p.text}' is already a wall", p.span,
+                           notes=[f"first made a wall at {_at(other.command.span)}"],
+                           helps=["keep only one of them"])
+                return
+        self.walls.append(_Ref(p.text, p.span, cmd))
+
+    def on_parameter(self, cmd: ast.Command) -> None:
+        name = _whole(cmd.args[0])
+        if name.text not in _PARAMETERS:
+            hint = did_you_mean(name.text, _PARAMETERS)
+            if closest(name.text, _PARAMETERS) in (None, "g"):
+                self.meant.add("g")     # e.g. \parameter{gravity}{9.81}
+            self.error(f"unknown parameter {_found(name.text)}", name.span,
+                       notes=["the parameters are: " + ", ".join(_PARAMETERS)],
+                       helps=[hint or r"gravity, for example, is '\parameter{g}{9.81}'"])
+            return
+        if name.text in self.params:
+            self.error(f"parameter '{name.text}' is given more than once", name.span,
+                       notes=[f"first given at {_at(self.params[name.text].span)}"],
+                       helps=["keep only one of them"])
+            return
+        self.params[name.text] = cmd
+        v = self.value(cmd.args[1], f"parameter '{name.text}'", _PARAMETERS[name.text][0])
+        if v is not None:
+            self.values[name.text] = v
+
+    def on_domain(self, cmd: ast.Command) -> None:
+        p = _whole(cmd.args[0])
+        self.domain = _Ref(p.text, p.span, cmd)
+
+    def on_kernel(self, cmd: ast.Command) -> None:
+        p = _whole(cmd.args[0])
+        if p.text in _KERNELS:
+            self.kernel = p.text
+            return
+        hint = did_you_mean(p.text, _KERNELS)
+        self.error(f"unknown kernel {_found(p.text)}", p.span,
+                   notes=["the kernels are: " + ", ".join(_KERNELS)],
+                   helps=[hint] if hint else [])
+
+    # --- pass 2: the file as a whole ---
+
+    def finish(self) -> Optional[Scene]:
+        for name in _REQUIRED:
+            if name not in self.seen and name not in self.meant:
+                self.error(f"missing '\\{name}'", whole_file(self.tree.path),
+                           helps=[f"add it, for example '{_COMMANDS[name].example}'"])
+        geometry = {name: g for name, d in self.regions.items()
+                    if (g := self.build_geometry(d)) is not None}
+        dim = self.check_dimensions(geometry)
+        # A region of the wrong dimension is reported once, above, and then left out.
+        geometry = {name: g for name, g in geometry.items() if g.dim == dim}
+        h = self.values.get("smoothing")
+        dx = self.values.get("spacing") or (h and Value(h.value / 1.3, None, "h/1.3"))
+        if h is not None and "spacing" in self.values and not 1.0 <= h.value / dx.value <= 2.0:
+            self.sink.warning(
+                f"h/dx = {h.value / dx.value:.3g} is outside [1, 2]", dx.span,
+                notes=["with h/dx < 1 each particle has too few neighbours for a smooth "
+                       "kernel sum; above 2 the neighbour count (and run time) grows fast"],
+                helps=[f"h/dx = 1.3 is typical: '\\spacing{{{h.value / 1.3:.3g}}}', "
+                       "or leave \\spacing out"])
+        layers = self.values.get("layers")
+        if layers is None and h is not None:
+            layers = Value(float(math.ceil(2 * h.value / dx.value - 1e-9)), None, "ceil(2h/dx)")
+        fluid_geom = self.check_fluid(geometry, dx)
+        walls = self.check_walls(geometry, fluid_geom)
+        gravity = self.values.get("g") or Value(0.0, None, "default: no gravity")
+        sound = self.sound_speed(fluid_geom, gravity, dim)
+        domain = self.check_domain(geometry, fluid_geom, walls, h, dx, layers, dim)
+        if len(self.sink.errors) > self.errors_before or domain is None or sound is None:
+            return None
+        self.warn_unused()
+        end = self.values.get("endtime") or Value(1.0, None, "default")
+        viscosity = self.values.get("viscosity")
+        return Scene(
+            name=self.system,
+            source_file=self.tree.path,
+            dim=dim,
+            regions=tuple(Region(d.name, d.shape, geometry[d.name], d.command.span)
+                          for d in self.regions.values()),
+            fluid=Fluid(self.fluid_name, self.fluid.name, self.values["density"],
+                        viscosity if viscosity and viscosity.value > 0 else None,
+                        h, self.fluid.command.span),
+            walls=tuple(Wall(w.name, w.command.span) for w in self.walls),
+            domain=domain,
+            spacing=dx,
+            sound_speed=sound,
+            gravity=gravity,
+            end_time=end,
+            output_every=self.values.get("output") or Value(end.value / 50, None, "end_time/50"),
+            alpha=self._parameter("alpha"),
+            delta=self._parameter("delta"),
+            cfl=self._parameter("cfl"),
+            layers=layers,
+            kernel=self.kernel or "wendland_c2",
+        )
+
+    def _parameter(self, name: str) -> Value:
+        return self.values.get(name) or Value(_PARAMETERS[name][1], None, "default")
+
+    def build_geometry(self, d: _RegionDraft) -> Optional[Geometry]:
+        """The region's shape from its constraints, or None after reporting what is missing."""
+        span = d.command.span
+        if d.kind is None or d.broken:
+            return None
+        if d.kind == "ball":
+            missing = [form for form, have in ((r"\center{x, y}", d.center),
+                                               (r"\radius{r}", d.radius)) if have is None]
+            if missing:
+                self.error(f"region '{d.name}' needs " + " and ".join(missing), span,
+                           helps=[r"add, after the \region line, for example "
+                                  r"'\center{0.5, 0.5}' and '\radius{0.1}'"])
+                return None
+            return Ball(d.center[0], d.radius[0])
+        missing = [a for a in ("x", "y") if a not in d.axes]
+        if missing:
+            self.error(f"region '{d.name}' needs " + " and ".join(
+                f"\\constraint{{{a}}}{{...}}" for a in missing), span,
+                       helps=[f"add, after the \\region line, for example "
+                              f"'\\constraint{{{missing[0]}}}{{0, 1}}'"])
+            return None
+        used = [a for a in _AXES if a in d.axes]
+        if d.kind == "box":
+            return Box(tuple(d.axes[a][0][0] for a in used), tuple(d.axes[a][0][1] for a in used))
+        seg = Segment(tuple(d.axes[a][0][0] for a in used), tuple(d.axes[a][0][1] for a in used))
+        if seg.a == seg.b:
+            self.error(f"line '{d.name}' has zero length: both ends are {_point(seg.a)}", span,
+                       notes=["on a line, \\constraint{x}{a, b} gives the x of its two ends"],
+                       helps=["give the ends different coordinates, "
+                              r"like '\constraint{x}{0, 2}' and '\constraint{y}{0, 0}'"])
+            return None
+        return seg
+
+    def check_dimensions(self, geometry: Dict[str, Geometry]) -> int:
+        """3 if any region is 3D; every other region must then be 3D too."""
+        three = [n for n, g in geometry.items() if g.dim == 3]
+        if not three:
+            return 2
+        witness = self.regions[three[0]]
+        for name, g in geometry.items():
+            if g.dim == 3:
+                continue
+            d = self.regions[name]
+            if d.kind == "line":
+                msg, helps = (f"line '{name}' in a 3D scene: lines are 2D walls",
+                              [r"for a wall in 3D use a flat box: '\region{floor}{box}' "
+                               r"with '\constraint{z}{0, 0}'"])
+            elif d.kind == "ball":
+                msg, helps = (f"region '{name}' is 2D in a 3D scene",
+                              [r"give its \center three coordinates, like "
+                               r"'\center{0.5, 0.5, 0.5}'"])
+            else:
+                msg, helps = (f"region '{name}' is 2D in a 3D scene",
+                              [r"add a z range, like '\constraint{z}{0, 1}'"])
+            self.error(msg, d.command.span,
+                       notes=[f"region '{witness.name}' at {_at(witness.command.span)} is 3D; "
+                              "all regions of a scene must have the same dimension"],
+                       helps=helps)
+        return 3
+
+    def resolve(self, ref: _Ref, geometry: Dict[str, Geometry]) -> Optional[Geometry]:
+        """The geometry a region name refers to; reports an unknown name."""
+        if ref.name in self.regions:
+            return geometry.get(ref.name)       # None: the region itself had an error
+        hint = did_you_mean(ref.name, self.regions)
+        self.error(f"unknown region {_found(ref.name)}", ref.span,
+                   helps=[hint] if hint else
+                   [f"define it with '\\region{{{ref.name or 'name'}}}{{rectangle}}' "
+                    "and its \\constraint lines"])
+        return None
+
+    def check_fluid(self, geometry: Dict[str, Geometry], dx: Optional[Value]):
+        """The fluid region's geometry if it can hold particles, else None."""
+        if self.fluid is None:
+            return None
+        ref = self.fluid
+        g = self.resolve(ref, geometry)
+        if g is None:
+            return None
+        if isinstance(g, Segment):
+            self.error(f"fluid region '{ref.name}' is a line; a fluid needs an area", ref.span,
+                       helps=["use a rectangle or circle region for the fluid"])
+            return None
+        if isinstance(g, Box):
+            flat = [a for a, l, h in zip(_AXES, g.lo, g.hi) if l == h]
+            if flat:
+                self.error(f"fluid region '{ref.name}' is flat: its {flat[0]} extent is 0",
+                           ref.span, helps=["give the fluid region a nonzero extent on "
+                                            "every axis"])
+                return None
+        if dx is None:
+            return g
+        if isinstance(g, Box):
+            thin = [(a, h - l) for a, l, h in zip(_AXES, g.lo, g.hi)
+                    if round((h - l) / dx.value) == 0]
+            empty = f"its {thin[0][0]} extent {_fmt(thin[0][1])}" if thin else None
+        else:
+            empty = f"its radius {_fmt(g.radius)}" if g.radius < dx.value / 2 else None
+        if empty:
+            self.error(f"fluid region '{ref.name}' holds no particle at spacing "
+                       f"dx = {dx.value:.4g}: {empty} is too small", ref.span,
+                       helps=[r"make the region larger, or the spacing smaller "
+                              r"(\spacing{...} or \smoothing{...})"])
+            return None
+        return g
+
+    def check_walls(self, geometry: Dict[str, Geometry], fluid: Optional[Geometry]):
+        """(ref, geometry) of each wall that resolved; reports overlaps with the fluid."""
+        out = []
+        for ref in self.walls:
+            if self.fluid is not None and ref.name == self.fluid.name:
+                self.error(f"region '{ref.name}' is both the fluid and a wall", ref.span,
+                           notes=[f"it is the fluid's region at {_at(self.fluid.command.span)}"],
+                           helps=["walls need a region of their own"])
+                continue
+            g = self.resolve(ref, geometry)
+            if g is None:
+                continue
+            if fluid is not None and _enters_interior(g, fluid):
+                self.error(f"wall '{ref.name}' overlaps the fluid region "
+                           f"'{self.fluid.name}'", ref.span,
+                           notes=[f"'{ref.name}': {_describe(g)}; "
+                                  f"'{self.fluid.name}': {_describe(fluid)}"],
+                           helps=["move the wall out of the fluid; touching the fluid's "
+                                  "edge is fine"])
+            out.append((ref, g))
+        return out
+
+    def warn_unused(self) -> None:
+        """Only asked for a scene without errors: with errors, an unused region is most often
+        the one a misspelt name was meant to refer to, and the error already says so."""
+        used = {r.name for r in self.walls}
+        used |= {self.fluid.name} if self.fluid else set()
+        used |= {self.domain.name} if self.domain else set()
+        for name, d in self.regions.items():
+            if name not in used:
+                self.sink.warning(f"region '{name}' is never used", _whole(d.command.args[0]).span,
+                                  helps=[f"make it a wall with '\\boundary{{{name}}}', "
+                                         "or remove it"])
+
+    def sound_speed(self, fluid: Optional[Geometry], gravity: Value, dim: int) -> Optional[Value]:
+        """c0 as written, or 10*sqrt(2 g H_max): ten times the fastest free-fall speed keeps the
+        density variation of the weakly compressible model near 1% (Monaghan 1994)."""
+        if "soundspeed" in self.values:
+            return self.values["soundspeed"]
+        written_but_wrong = ("soundspeed" in self.seen or "g" in self.meant
+                             or ("g" in self.params and "g" not in self.values))
+        if self.fluid is None or written_but_wrong:
+            return None     # already reported
+        if gravity.value == 0:
+            self.error(r"no '\soundspeed' and no gravity: the speed of sound cannot be derived",
+                       self.fluid.command.span,
+                       notes=[r"without \soundspeed, c0 = 10*sqrt(2*g*H_max), which is 0 when "
+                              "g = 0"],
+                       helps=[r"add '\soundspeed{c0}', about 10 times the fastest flow speed "
+                              r"you expect, for example '\soundspeed{20}'"])
+            return None
+        if fluid is None:
+            return None
+        height = _height(fluid, dim)
+        return Value(10 * math.sqrt(2 * gravity.value * height), None,
+                     f"10*sqrt(2*g*H_max), H_max = {_fmt(height)} m")
+
+    def check_domain(self, geometry, fluid, walls, h, dx, layers, dim) -> Optional[Box]:
+        """The domain as written (checked to contain every region in use) or the default:
+        the bounding box of fluid and walls, padded by 2h + layers*dx (room for the wall
+        particles and their kernel support), with H_max more on top for splashes."""
+        parts = [(self.fluid.name, fluid)] if fluid is not None else []
+        parts += [(ref.name, g) for ref, g in walls]
+        if self.domain is not None:
+            ref = self.domain
+            g = self.resolve(ref, geometry)
+            if g is None:
+                return None
+            if not isinstance(g, Box):
+                self.error(f"domain region '{ref.name}' is a {self.regions[ref.name].shape}; "
+                           "the domain must be a rectangle or box", ref.span)
+                return None
+            if any(l == h for l, h in zip(g.lo, g.hi)):
+                self.error(f"domain region '{ref.name}' is flat", ref.span,
+                           helps=["give the domain a nonzero extent on every axis"])
+                return None
+            for name, part in parts:
+                if not _contains(g, part):
+                    self.error(f"domain '{ref.name}' does not contain region '{name}'", ref.span,
+                               notes=[f"'{name}': {_describe(part)}; "
+                                      f"'{ref.name}': {_describe(g)}"],
+                               helps=["enlarge the domain, or leave \\domain out to get a "
+                                      "padded bounding box of fluid and walls"])
+            return g
+        if fluid is None or h is None or layers is None or len(parts) != 1 + len(self.walls):
+            return None
+        los, his = zip(*(_bounds(part) for _, part in parts))
+        pad = 2 * h.value + layers.value * dx.value
+        lo = [min(c) - pad for c in zip(*los)]
+        hi = [max(c) + pad for c in zip(*his)]
+        hi[dim - 1] += _height(fluid, dim)
+        return Box(tuple(lo), tuple(hi))

@@ -1,0 +1,122 @@
+"""The checked scene: what a `.mdsl` file means, after every semantic check passed.
+
+`check.check_scene(ast)` builds a `Scene` from the syntax tree; `lower.lower(scene)` turns it into
+the solver IR (`ir.Program`). A `Scene` holds only validated values, in SI units, with every
+default already resolved, and remembers where each came from (`Origin`) so that later stages can
+still point at the source and `--emit ir` can say which values were defaults.
+
+All classes are frozen: a scene is a value, never edited in place.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Tuple, Union
+
+from .diagnostics import Span
+
+Vector = Tuple[float, ...]  # 2 or 3 components, one per axis (x, y[, z])
+
+
+# --- geometry -------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Box:
+    """Axis-aligned rectangle (2D) or box (3D): `lo[d] <= x[d] <= hi[d]`.
+
+    A box with one zero extent is flat: a wall patch (3D) or a straight wall (2D)."""
+    lo: Vector
+    hi: Vector
+
+    @property
+    def dim(self) -> int:
+        return len(self.lo)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A straight wall in 2D from `a` to `b` (`line` regions). Any direction."""
+    a: Vector
+    b: Vector
+
+    @property
+    def dim(self) -> int:
+        return len(self.a)
+
+
+@dataclass(frozen=True)
+class Ball:
+    """A circle (2D) or sphere (3D)."""
+    center: Vector
+    radius: float
+
+    @property
+    def dim(self) -> int:
+        return len(self.center)
+
+
+Geometry = Union[Box, Segment, Ball]
+
+
+@dataclass(frozen=True)
+class Region:
+    name: str
+    shape: str          # the shape word as written: rectangle, box, line, circle, sphere
+    geometry: Geometry
+    span: Span          # the `\region{...}{...}` command
+
+
+# --- physics ----------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Value:
+    """A number of the scene and where it came from: written in the scene, or a default."""
+    value: float
+    span: Optional[Span] = None   # None: a default
+    note: str = ""                # for defaults: how it was derived, e.g. "h/1.3"
+
+    @property
+    def is_default(self) -> bool:
+        return self.span is None
+
+
+@dataclass(frozen=True)
+class Fluid:
+    name: str
+    region: str                   # name of a Region
+    density: Value                # rho0 [kg/m^3], > 0
+    viscosity: Optional[Value]    # dynamic viscosity mu [Pa s]; None: inviscid (no laminar term)
+    smoothing: Value              # smoothing length h [m], > 0
+    span: Span
+
+
+@dataclass(frozen=True)
+class Wall:
+    region: str                   # name of a Region
+    span: Span                    # the `\boundary{...}` command
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str                     # from \system
+    source_file: str              # path as given on the command line
+    dim: int                      # 2 or 3, from the regions
+    regions: Tuple[Region, ...]   # in source order
+    fluid: Fluid
+    walls: Tuple[Wall, ...]       # in source order; may be empty
+    domain: Box                   # particles leaving it are removed
+    spacing: Value                # particle spacing dx [m]; default h/1.3
+    sound_speed: Value            # c0 [m/s]; default 10*sqrt(2 g H_max)
+    gravity: Value                # g [m/s^2], acting along -y (2D) or -z (3D); default 0
+    end_time: Value               # [s]
+    output_every: Value           # [s]
+    alpha: Value                  # Monaghan (1992) artificial viscosity coefficient
+    delta: Value                  # Molteni & Colagrossi (2009) density diffusion coefficient
+    cfl: Value                    # Courant number of the time-step condition
+    layers: Value                 # layers of boundary particles on each wall (integer)
+    kernel: str                   # "wendland_c2" | "cubic_spline"
+
+    def region(self, name: str) -> Region:
+        for r in self.regions:
+            if r.name == name:
+                return r
+        raise KeyError(name)

@@ -1,0 +1,72 @@
+"""Golden diagnostics: every `tests/diagnostics/*.mdsl` holds one mistake (or, in the `many_*`
+files, several); its `.expected` is the exact text the compiler prints for it.
+
+The front end runs as the real pipeline runs it: parse, stop if there were syntax errors, check.
+Update the golden files after a deliberate change of wording with
+
+    MDSL_UPDATE_GOLDEN=1 .venv/bin/python -m pytest tests/python/test_diagnostics_corpus.py
+
+and review the diff before committing it.
+"""
+from __future__ import annotations
+
+import difflib
+import os
+from pathlib import Path
+
+import pytest
+
+from mdsl.check import check
+from mdsl.diagnostics import DiagnosticSink, UserError, render_all
+from mdsl.parser import parse
+
+CORPUS = Path(__file__).resolve().parents[1] / "diagnostics"
+CASES = sorted(CORPUS.glob("*.mdsl"))
+UPDATE = os.environ.get("MDSL_UPDATE_GOLDEN") == "1"
+
+
+def front_end(path: Path):
+    """(sink, rendered text) of parse + check, stopping between phases like the pipeline."""
+    text = path.read_text()
+    sink = DiagnosticSink()
+    try:
+        tree = parse(text, path.name, sink)
+        sink.raise_if_errors()
+        check(tree, sink)
+        sink.raise_if_errors()
+    except UserError:
+        pass
+    return sink, render_all(sink.items, {path.name: text}) + "\n"
+
+
+def test_corpus_has_enough_cases():
+    assert len(CASES) >= 20
+
+
+def test_every_expected_file_has_its_case():
+    orphans = [p.name for p in CORPUS.glob("*.expected") if not p.with_suffix(".mdsl").exists()]
+    assert not orphans
+
+
+@pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
+def test_diagnostics_match_golden(path: Path):
+    sink, got = front_end(path)
+    # A case that compiles cleanly tests nothing: each must hold a mistake.
+    assert sink.errors, f"{path.name} compiled without errors"
+    golden = path.with_suffix(".expected")
+    if UPDATE:
+        golden.write_text(got)
+        return
+    assert golden.exists(), f"{golden.name} is missing; create it with MDSL_UPDATE_GOLDEN=1"
+    want = golden.read_text()
+    if got != want:
+        diff = "".join(difflib.unified_diff(want.splitlines(True), got.splitlines(True),
+                                            f"{golden.name} (expected)", f"{path.name} (got)"))
+        pytest.fail(f"diagnostics of {path.name} differ from {golden.name}:\n{diff}",
+                    pytrace=False)
+
+
+def test_many_errors_reports_all_of_them():
+    for name, at_least in (("many_errors.mdsl", 5), ("many_syntax_errors.mdsl", 5)):
+        sink, _ = front_end(CORPUS / name)
+        assert len(sink.errors) >= at_least, name
