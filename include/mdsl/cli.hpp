@@ -1,0 +1,252 @@
+// Command line of a generated solver.
+//
+// The scene fixes the physics; the command line only says how long to run and what to write, so
+// a compiled solver can be rerun without recompiling. Every mistake is reported with what to fix
+// (the closest option name for a typo, the allowed CSV fields, ...), and --help documents every
+// option with its default, the output files and the exit statuses.
+#pragma once
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mdsl/io/csv.hpp"
+
+namespace mdsl {
+
+struct RunOptions {
+    double t_end;
+    double every;
+    std::string out_dir;
+    std::string csv_path;                 // empty: no CSV
+    std::vector<std::string> csv_fields;  // extra CSV columns, validated
+    int threads = 0;                      // 0: OpenMP default
+    std::string stats_path;               // empty: no statistics file
+    bool quiet = false;
+};
+
+// What the generated solver knows about itself; t_end, every and out_dir are the defaults.
+struct SolverInfo {
+    std::string program, scene_name, scene_file;
+    int dim;
+    double t_end, every;
+    std::string out_dir;
+};
+
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+namespace detail {
+
+inline std::string format_number(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
+
+inline std::string join(const std::vector<std::string>& items, const char* sep) {
+    std::string out;
+    for (const std::string& s : items) out += (out.empty() ? "" : sep) + s;
+    return out;
+}
+
+// Levenshtein distance, for "did you mean" suggestions.
+inline std::size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<std::size_t> row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        std::size_t diag = row[0];
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const std::size_t up = row[j];
+            row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+            diag = up;
+        }
+    }
+    return row[b.size()];
+}
+
+struct OptionSpec {
+    const char* name;
+    const char* metavar;  // nullptr: a flag without value
+};
+
+inline const std::vector<OptionSpec>& option_specs() {
+    static const std::vector<OptionSpec> specs = {
+        {"--t-end", "T"},        {"--every", "DT"},        {"--out", "DIR"},  {"--csv", "FILE"},
+        {"--csv-fields", "LIST"}, {"--threads", "N"},       {"--stats", "FILE.json"},
+        {"--quiet", nullptr},     {"--help", nullptr},
+    };
+    return specs;
+}
+
+inline double parse_positive(const std::string& opt, const std::string& text) {
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+        throw UsageError(opt + " expects a number in seconds, got '" + text + "' (e.g. " + opt + " 0.5)");
+    if (!(v > 0)) throw UsageError(opt + " must be greater than 0, got " + text);
+    return v;
+}
+
+inline int parse_threads(const std::string& text) {
+    errno = 0;
+    char* end = nullptr;
+    const long v = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v > 1000000)
+        throw UsageError("--threads expects a whole number, got '" + text + "' (0 = OpenMP default)");
+    if (v < 0) throw UsageError("--threads must be 0 (OpenMP default) or more, got " + text);
+    return int(v);
+}
+
+inline std::vector<std::string> parse_fields(const std::string& text, int dim) {
+    std::vector<std::string> fields;
+    std::size_t start = 0;
+    for (;;) {
+        const std::size_t comma = text.find(',', start);
+        std::string f = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+        const auto b = f.find_first_not_of(" \t"), e = f.find_last_not_of(" \t");
+        f = b == std::string::npos ? "" : f.substr(b, e - b + 1);
+        if (f.empty())
+            throw UsageError("--csv-fields has an empty entry in '" + text + "'; give a comma-separated list from: " +
+                             join(CsvWriter::available_fields(dim), ", "));
+        fields.push_back(f);
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    const std::vector<std::string> available = CsvWriter::available_fields(dim);
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+        const std::string& f = fields[k];
+        if (std::find(available.begin(), available.end(), f) == available.end()) {
+            const std::string hint = f == "vz" && dim == 2 ? " ('vz' needs a 3D scene)" : "";
+            throw UsageError("--csv-fields: unknown field '" + f + "'" + hint + "; available in " +
+                             std::to_string(dim) + "D: " + join(available, ", "));
+        }
+        if (std::find(fields.begin(), fields.begin() + std::ptrdiff_t(k), f) != fields.begin() + std::ptrdiff_t(k))
+            throw UsageError("--csv-fields: field '" + f + "' is listed twice");
+    }
+    return fields;
+}
+
+}  // namespace detail
+
+inline std::string help_text(const SolverInfo& info) {
+    const std::string fields = detail::join(CsvWriter::available_fields(info.dim), ", ");
+    const std::string fixed = info.dim == 3 ? "t,id,x,y,z,rho" : "t,id,x,y,rho";
+    std::string h;
+    h += "Usage: " + info.program + " [options]\n\n";
+    h += "Weakly-compressible SPH solver for scene '" + info.scene_name + "' (" + info.scene_file + ", " +
+         std::to_string(info.dim) + "D), generated by mdsl.\n\n";
+    h += "Options (give values as '--opt value' or '--opt=value'):\n";
+    h += "  --t-end T          simulated end time in seconds (default: " + detail::format_number(info.t_end) + ")\n";
+    h += "  --every DT         write a snapshot every DT seconds of simulated time (default: " +
+         detail::format_number(info.every) + ")\n";
+    h += "  --out DIR          directory for HDF5 snapshots and the XDMF index (default: " + info.out_dir + ")\n";
+    h += "  --csv FILE         also write fluid particles to a CSV file (default: none)\n";
+    h += "  --csv-fields LIST  extra CSV columns, comma-separated, from: " + fields + " (default: none)\n";
+    h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores (default: 0)\n";
+    h += "  --stats FILE.json  write run statistics (steps, timings, particle counts) as JSON (default: none)\n";
+    h += "  --quiet            no progress line on stderr (default: progress shown)\n";
+    h += "  -h, --help         show this help and exit\n\n";
+    h += "Outputs:\n";
+    h += "  DIR/" + info.scene_name + "_NNNNN.h5  one HDF5 file per snapshot: /position and /velocity (n x 3,\n";
+    h += "      z = 0 in 2D), /density, /pressure, /id, /kind (0 fluid, 1 boundary); attributes time, step, dim\n";
+    h += "  DIR/" + info.scene_name + ".xdmf      index of all snapshots as a time series: open it in ParaView\n";
+    h += "      (pick an Xdmf3 reader when asked; show it as Points or Point Gaussian)\n";
+    h += "  CSV (with --csv)   header " + fixed + " then the extra fields; one block of rows per snapshot,\n";
+    h += "      fluid particles only, sorted by id\n\n";
+    h += "Exit status:\n";
+    h += "  0  the run reached the end time\n";
+    h += "  1  usage error (bad option) or I/O error (cannot write output)\n";
+    h += "  3  the run became unstable (e.g. non-finite values) and was stopped\n";
+    return h;
+}
+
+// Parses the command line. Returns nullopt after printing --help to stdout (exit 0); throws
+// UsageError, whose message says what to fix, on any mistake.
+inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const SolverInfo& info) {
+    RunOptions o;
+    o.t_end = info.t_end;
+    o.every = info.every;
+    o.out_dir = info.out_dir;
+    bool fields_given = false;
+
+    for (int a = 1; a < argc; ++a) {
+        const std::string arg = argv[a];
+        if (arg == "-h" || arg == "--help") {
+            std::cout << help_text(info);
+            std::cout.flush();
+            return std::nullopt;
+        }
+    }
+
+    const auto& specs = detail::option_specs();
+    for (int a = 1; a < argc; ++a) {
+        const std::string arg = argv[a];
+        if (arg.size() < 2 || arg[0] != '-')
+            throw UsageError("unexpected argument '" + arg + "'; the scene is built into this solver, options start with '--' (see --help)");
+        const std::size_t eq = arg.find('=');
+        const std::string name = arg.substr(0, eq);
+        const detail::OptionSpec* spec = nullptr;
+        for (const auto& s : specs)
+            if (name == s.name) spec = &s;
+        if (!spec) {
+            std::string best;
+            std::size_t best_d = std::string::npos;
+            for (const auto& s : specs) {
+                const std::size_t d = detail::edit_distance(name, s.name);
+                if (d < best_d) best_d = d, best = s.name;
+            }
+            std::string msg = "unknown option '" + name + "'";
+            if (best_d <= std::max<std::size_t>(2, name.size() / 3)) msg += "; did you mean '" + best + "'?";
+            throw UsageError(msg + " (see --help)");
+        }
+        std::string value;
+        if (!spec->metavar) {
+            if (eq != std::string::npos) throw UsageError(name + " takes no value, got '" + arg + "'");
+        } else if (eq != std::string::npos) {
+            value = arg.substr(eq + 1);
+            if (value.empty()) throw UsageError(name + " needs a value: " + name + "=" + spec->metavar);
+        } else {
+            // A following '--option' is taken as a forgotten value, not as the value; a single
+            // dash is allowed so that a negative number reaches the range check.
+            if (a + 1 >= argc || std::string(argv[a + 1]).rfind("--", 0) == 0)
+                throw UsageError(name + " needs a value: " + name + " " + spec->metavar);
+            value = argv[++a];
+        }
+
+        if (name == "--t-end") {
+            o.t_end = detail::parse_positive(name, value);
+        } else if (name == "--every") {
+            o.every = detail::parse_positive(name, value);
+        } else if (name == "--out") {
+            o.out_dir = value;
+        } else if (name == "--csv") {
+            o.csv_path = value;
+        } else if (name == "--csv-fields") {
+            o.csv_fields = detail::parse_fields(value, info.dim);
+            fields_given = true;
+        } else if (name == "--threads") {
+            o.threads = detail::parse_threads(value);
+        } else if (name == "--stats") {
+            o.stats_path = value;
+        } else if (name == "--quiet") {
+            o.quiet = true;
+        }
+    }
+    if (fields_given && o.csv_path.empty())
+        throw UsageError("--csv-fields has no effect without --csv FILE; add --csv out.csv");
+    return o;
+}
+
+}  // namespace mdsl

@@ -1,0 +1,303 @@
+// Uniform cell grid for fixed-radius neighbour search, rebuilt from scratch every step.
+//
+// Particles are sorted by cell with a stable counting sort (O(N + cells)). After the caller
+// reorders its arrays with `order()`, the particles of one cell are contiguous and so are those of
+// one row of cells (cells are numbered x-fastest), so the 3^Dim cells around a cell are only
+// 3^(Dim-1) contiguous index ranges; the pair loop streams through memory instead of chasing
+// per-particle neighbour lists. This is the layout of DualSPHysics' cell-sorted CPU search
+// (Dominguez et al., "Neighbour lists in smoothed particle hydrodynamics", Int. J. Numer. Meth.
+// Fluids 67 (2011) 2026-2042); no neighbour list is stored, so memory stays O(N + cells).
+//
+// With cells of side >= the interaction radius, every pair closer than that radius lies in
+// neighbouring cells. Each particle gathers from its own ranges and writes only itself, so pair
+// loops parallelise over particles or cells without atomics.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mdsl/config.hpp"
+
+namespace mdsl {
+
+namespace detail {
+constexpr int ipow(int base, int exp) { return exp == 0 ? 1 : base * ipow(base, exp - 1); }
+}  // namespace detail
+
+template <int Dim>
+class CellGrid {
+    static_assert(Dim >= 1 && Dim <= 3, "CellGrid supports 1, 2 and 3 dimensions");
+
+public:
+    // Up to 3^(Dim-1) sorted-index ranges [bounds[2r], bounds[2r+1]), r < count.
+    struct Ranges {
+        std::array<std::uint32_t, 2 * detail::ipow(3, Dim - 1)> bounds{};
+        int count = 0;
+    };
+
+    // Cells of side >= cell_size (the domain is cut into floor(extent/cell_size) cells per axis,
+    // at least one) covering [lo, hi). Cell index = ix + nx*(iy + ny*iz).
+    CellGrid(const std::array<real, Dim>& lo, const std::array<real, Dim>& hi, real cell_size)
+        : cell_size_(cell_size) {
+        if (!(cell_size > 0) || !std::isfinite(cell_size))
+            throw std::invalid_argument("CellGrid: cell size must be a positive finite number, got " +
+                                        std::to_string(cell_size));
+        double cells = 1;
+        for (int d = 0; d < Dim; ++d) {
+            const double extent = double(hi[d]) - double(lo[d]);
+            if (!(extent > 0) || !std::isfinite(extent))
+                throw std::invalid_argument("CellGrid: domain upper bound must exceed the lower bound on axis " +
+                                            std::to_string(d));
+            const double per_axis = std::max(1.0, std::floor(extent / double(cell_size)));
+            cells *= per_axis;
+            // The bin count must fit in uint32 with room for the virtual outside bin and the end.
+            if (cells > double(std::numeric_limits<std::int32_t>::max()))
+                throw std::invalid_argument(
+                    "CellGrid: the domain would need more than 2^31 cells; use a larger cell size or a "
+                    "smaller domain");
+            dims_[d] = int(per_axis);
+            rule_.lo[d] = lo[d];
+            rule_.hi[d] = hi[d];
+            rule_.inv_side[d] = real(per_axis / extent);
+            rule_.last[d] = real(per_axis - 1);
+            rule_.stride[d] = std::uint32_t(cells / per_axis);
+        }
+        n_cells_ = std::size_t(cells);
+        rule_.outside = std::uint32_t(n_cells_);
+        cell_start_.assign(n_cells_ + 2, 0);  // an empty grid until the first build()
+    }
+
+    // Sorts n points by cell; pos[d][i] is coordinate d of point i. Points outside [lo, hi) on any
+    // axis (or with a NaN coordinate) go to a virtual bin after the last cell. Stable: within a
+    // cell, points keep their input order, so the result does not depend on the thread count.
+    void build(const std::array<const real*, Dim>& pos, std::size_t n) {
+        if (n > std::size_t(std::numeric_limits<std::uint32_t>::max()))
+            throw std::length_error("CellGrid: more than 2^32-1 points");
+        const std::size_t n_bins = n_cells_ + 1;
+        keys_.resize(n);
+        order_.resize(n);
+
+        const int threads = max_threads();
+        // Per-thread histograms cost threads * bins memory and work; worth it only when the grid
+        // is not much sparser than the points and there is enough work to share. The bound keeps
+        // them under 64 bytes per point (SPH grids of side 2h hold ~10 points per cell, far
+        // below it); sparser grids sort serially, with the keys still computed in parallel.
+        const bool parallel = threads > 1 && n >= kParallelMin &&
+                              double(threads) * double(n_bins) <= 16.0 * double(n) + 1048576.0;
+        if (parallel)
+            build_parallel(pos, n, threads);
+        else
+            build_serial(pos, n);
+        cell_start_[n_bins] = std::uint32_t(n);
+    }
+
+    // Sorted place k holds the point whose input index is order()[k].
+    const std::vector<std::uint32_t>& order() const { return order_; }
+    // Points inside the grid; they come first in order(), in cell order.
+    std::size_t n_inside() const { return cell_start_[n_cells_]; }
+
+    std::size_t n_cells() const { return n_cells_; }
+    std::array<int, Dim> dims() const { return dims_; }
+    // The requested cell size; the actual sides, extent/dims per axis, are at least this large
+    // (or the whole extent, where that is smaller).
+    real cell_size() const { return cell_size_; }
+
+    // Sorted index range of one cell; cell == n_cells() gives the points outside the grid.
+    std::uint32_t cell_begin(std::size_t cell) const { return cell_start_[cell]; }
+    std::uint32_t cell_end(std::size_t cell) const { return cell_start_[cell + 1]; }
+
+    // The cell containing a point, or n_cells() if it is outside (same rule as build()).
+    std::size_t cell_of(const std::array<real, Dim>& p) const {
+        return rule_([&](int d) { return p[d]; });
+    }
+
+    // Contiguous sorted-index ranges covering the up-to-3^Dim cells around `cell` (itself
+    // included): one range per row of up to 3 cells along x, clipped at the grid edges; rows with
+    // no points are left out. The ranges are disjoint, so each neighbour is visited once.
+    Ranges neighbour_ranges(std::size_t cell) const {
+        Ranges out;
+        const int nx = dims_[0];
+        const int ix = int(cell % std::size_t(nx));
+        const std::size_t x0 = std::size_t(std::max(ix - 1, 0));
+        const std::size_t x1 = std::size_t(std::min(ix + 1, nx - 1)) + 1;  // one past
+        auto add_row = [&](std::size_t row_base) {
+            const std::uint32_t b = cell_start_[row_base + x0];
+            const std::uint32_t e = cell_start_[row_base + x1];
+            if (b < e) {
+                out.bounds[2 * out.count] = b;
+                out.bounds[2 * out.count + 1] = e;
+                ++out.count;
+            }
+        };
+        if constexpr (Dim == 1) {
+            add_row(0);
+        } else if constexpr (Dim == 2) {
+            const int iy = int(cell / std::size_t(nx));
+            for (int y = std::max(iy - 1, 0); y <= std::min(iy + 1, dims_[1] - 1); ++y)
+                add_row(std::size_t(y) * std::size_t(nx));
+        } else {
+            const std::size_t rest = cell / std::size_t(nx);
+            const int ny = dims_[1];
+            const int iy = int(rest % std::size_t(ny));
+            const int iz = int(rest / std::size_t(ny));
+            for (int z = std::max(iz - 1, 0); z <= std::min(iz + 1, dims_[2] - 1); ++z)
+                for (int y = std::max(iy - 1, 0); y <= std::min(iy + 1, ny - 1); ++y)
+                    add_row(std::size_t(nx) * (std::size_t(y) + std::size_t(ny) * std::size_t(z)));
+        }
+        return out;
+    }
+
+private:
+    // Below this many points one thread sorts faster than a team can be woken and synchronised.
+    static constexpr std::size_t kParallelMin = 8192;
+
+    // The point -> bin rule, in one place for build() and cell_of(). A point is inside when
+    // lo <= x < hi on every axis, by explicit comparisons, so the interval is exactly half-open
+    // whatever the rounding of (x - lo)/side, and NaN is outside. The clamp (in floating point, so
+    // that the conversion to int is always defined) catches a product that rounds up to dims
+    // for x just below hi. Selects instead of branches let the key loop vectorise.
+    struct KeyRule {
+        std::array<real, Dim> lo, hi, inv_side, last;  // last = dims - 1 as real
+        std::array<std::uint32_t, Dim> stride;
+        std::uint32_t outside;
+
+        template <class Coord>
+        std::uint32_t operator()(Coord&& coord) const {
+            std::uint32_t cell = 0;
+            bool inside = true;
+            for (int d = 0; d < Dim; ++d) {
+                const real x = coord(d);
+                inside = inside & (x >= lo[d]) & (x < hi[d]);
+                real t = (x - lo[d]) * inv_side[d];
+                t = t > real(0) ? t : real(0);  // also maps NaN to 0
+                t = t < last[d] ? t : last[d];
+                cell += std::uint32_t(int(t)) * stride[d];
+            }
+            return inside ? cell : outside;
+        }
+    };
+
+    // Keys of a block of points. The rule is copied to a local first: keys are uint32 and the
+    // members include ints, which may alias them, so the compiler would otherwise reload the
+    // rule after every store and could not vectorise.
+    void compute_keys(const std::array<const real*, Dim>& pos, std::size_t begin, std::size_t end) {
+        std::uint32_t* MDSL_RESTRICT keys = keys_.data();
+        const KeyRule rule = rule_;
+        std::array<const real* MDSL_RESTRICT, Dim> x;
+        for (int d = 0; d < Dim; ++d) x[d] = pos[d];
+        for (std::size_t i = begin; i < end; ++i) keys[i] = rule([&](int d) { return x[d][i]; });
+    }
+
+    void build_serial(const std::array<const real*, Dim>& pos, std::size_t n) {
+        const std::size_t n_bins = n_cells_ + 1;
+        // Keys are independent per point: share them out even when the counting stays serial.
+        if (n >= kParallelMin && max_threads() > 1) {
+            constexpr std::size_t block = 4096;
+            const std::ptrdiff_t blocks = std::ptrdiff_t((n + block - 1) / block);
+            MDSL_OMP_PARALLEL_FOR_STATIC
+            for (std::ptrdiff_t b = 0; b < blocks; ++b)
+                compute_keys(pos, std::size_t(b) * block, std::min(n, std::size_t(b + 1) * block));
+        } else {
+            compute_keys(pos, 0, n);
+        }
+        hist_.resize(std::max(hist_.size(), n_bins));
+        const std::uint32_t* MDSL_RESTRICT keys = keys_.data();
+        std::uint32_t* MDSL_RESTRICT next = hist_.data();
+        std::fill(next, next + n_bins, 0u);
+        for (std::size_t i = 0; i < n; ++i) ++next[keys[i]];
+        std::uint32_t run = 0;
+        for (std::size_t c = 0; c < n_bins; ++c) {
+            cell_start_[c] = run;
+            const std::uint32_t count = next[c];
+            next[c] = run;  // becomes the next free slot of bin c
+            run += count;
+        }
+        std::uint32_t* MDSL_RESTRICT order = order_.data();
+        for (std::size_t i = 0; i < n; ++i) order[next[keys[i]]++] = std::uint32_t(i);
+    }
+
+    // Each thread counts and later scatters its own contiguous block of points into its own
+    // histogram row; bins are then numbered thread-major within each cell, so thread t's points
+    // of a cell land after those of threads < t: the same order as the serial sort.
+    void build_parallel(const std::array<const real*, Dim>& pos, std::size_t n, int threads) {
+        const std::size_t n_bins = n_cells_ + 1;
+        hist_.resize(std::max(hist_.size(), std::size_t(threads) * n_bins));
+        partial_.resize(std::max(partial_.size(), std::size_t(threads)));
+        std::uint32_t* const hist = hist_.data();
+        std::uint32_t* const partial = partial_.data();
+        std::uint32_t* const keys = keys_.data();
+        std::uint32_t* const order = order_.data();
+        std::uint32_t* const start = cell_start_.data();
+
+        MDSL_OMP_PARALLEL_NUM_THREADS(threads)
+        {
+            const std::size_t nt = std::size_t(team_size());  // may be fewer than asked for
+            const std::size_t t = std::size_t(thread_num());
+            const std::size_t pb = n * t / nt, pe = n * (t + 1) / nt;
+            const std::size_t cb = n_bins * t / nt, ce = n_bins * (t + 1) / nt;
+            std::uint32_t* const mine = hist + t * n_bins;
+
+            std::fill(mine, mine + n_bins, 0u);
+            compute_keys(pos, pb, pe);
+            for (std::size_t i = pb; i < pe; ++i) ++mine[keys[i]];
+            MDSL_OMP_BARRIER
+            // Scan, part 1: the number of points in this thread's block of bins.
+            std::uint32_t sum = 0;
+            for (std::size_t c = cb; c < ce; ++c)
+                for (std::size_t u = 0; u < nt; ++u) sum += hist[u * n_bins + c];
+            partial[t] = sum;
+            MDSL_OMP_BARRIER
+            // Scan, part 2: offsets of the bins, and of each thread's share of each bin.
+            std::uint32_t run = 0;
+            for (std::size_t u = 0; u < t; ++u) run += partial[u];
+            for (std::size_t c = cb; c < ce; ++c) {
+                start[c] = run;
+                for (std::size_t u = 0; u < nt; ++u) {
+                    const std::uint32_t count = hist[u * n_bins + c];
+                    hist[u * n_bins + c] = run;
+                    run += count;
+                }
+            }
+            MDSL_OMP_BARRIER
+            for (std::size_t i = pb; i < pe; ++i) order[mine[keys[i]]++] = std::uint32_t(i);
+        }
+    }
+
+    real cell_size_;
+    std::array<int, Dim> dims_{};
+    std::size_t n_cells_ = 0;
+    KeyRule rule_{};
+
+    // Kept between builds so that a step allocates nothing once sizes have settled.
+    std::vector<std::uint32_t> keys_;        // bin of each input point
+    std::vector<std::uint32_t> order_;       // sorted place -> input index
+    std::vector<std::uint32_t> cell_start_;  // n_cells + 2 entries: cells, outside bin, end
+    std::vector<std::uint32_t> hist_;        // threads x bins counters, then write cursors
+    std::vector<std::uint32_t> partial_;     // per-thread bin totals for the scan
+};
+
+// Reorders v into cell order: v_new[k] = v_old[order[k]] for k < n (n defaults to
+// order.size(); pass grid.n_inside() to drop the points outside the grid). `scratch` is swapped
+// with v, so keeping it alive between steps avoids an allocation per step.
+template <class T>
+void apply_permutation(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::vector<T>& scratch,
+                       std::size_t n = std::numeric_limits<std::size_t>::max()) {
+    n = std::min(n, order.size());
+    scratch.resize(n);
+    const T* MDSL_RESTRICT src = v.data();
+    T* MDSL_RESTRICT dst = scratch.data();
+    const std::uint32_t* MDSL_RESTRICT idx = order.data();
+    const std::ptrdiff_t np = std::ptrdiff_t(n);
+    MDSL_OMP_PARALLEL_FOR_STATIC
+    for (std::ptrdiff_t k = 0; k < np; ++k) dst[k] = src[idx[k]];
+    v.swap(scratch);
+}
+
+}  // namespace mdsl

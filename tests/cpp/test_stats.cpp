@@ -1,0 +1,52 @@
+// JsonObject: insertion order, escaping, number formats, nesting, file errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "mdsl/stats.hpp"
+#include "test_support.hpp"
+
+TEST_CASE("JsonObject keeps order and formats values", "[stats]") {
+    mdsl::JsonObject timings;
+    timings.add("neighbours", 0.25).add("forces", 1.5);
+    mdsl::JsonObject o;
+    o.add("scene", "dam \"break\"\n\\ \x01")
+        .add("steps", std::uint64_t(18446744073709551615ull))
+        .add("offset", std::int64_t(-42))
+        .add("particles", 1250)
+        .add("dt", 0.1)
+        .add("bad", std::numeric_limits<double>::quiet_NaN())
+        .add("huge", std::numeric_limits<double>::infinity())
+        .add("stable", true)
+        .add("timings", timings)
+        .add("empty", mdsl::JsonObject());
+    o.add("particles", std::size_t(1251));  // replaces in place
+    CHECK(o.str() ==
+          "{\n"
+          "  \"scene\": \"dam \\\"break\\\"\\n\\\\ \\u0001\",\n"
+          "  \"steps\": 18446744073709551615,\n"
+          "  \"offset\": -42,\n"
+          "  \"particles\": 1251,\n"
+          "  \"dt\": 0.10000000000000001,\n"
+          "  \"bad\": null,\n"
+          "  \"huge\": null,\n"
+          "  \"stable\": true,\n"
+          "  \"timings\": {\n"
+          "    \"neighbours\": 0.25,\n"
+          "    \"forces\": 1.5\n"
+          "  },\n"
+          "  \"empty\": {}\n"
+          "}\n");
+}
+
+TEST_CASE("JsonObject writes files and reports failures", "[stats]") {
+    mdsl_test::TempDir tmp("json");
+    mdsl::JsonObject o;
+    o.add("ok", false);
+    o.write_file(tmp.str("stats.json"));
+    CHECK(mdsl_test::read_text(tmp.str("stats.json")) == "{\n  \"ok\": false\n}\n");
+    CHECK_THROWS_AS(o.write_file(tmp.str("missing/dir/stats.json")), std::runtime_error);
+    CHECK_THROWS_WITH(o.write_file(tmp.str("missing/dir/stats.json")), Catch::Contains("stats.json"));
+}
