@@ -1,0 +1,141 @@
+"""Code generation: the folded IR becomes C++ through the Jinja templates in `templates/`.
+
+Every expression is printed here, in Python; the templates receive finished strings and only
+lay them out with loops and ifs (SymForce's rule: no physics decided inside a template).
+The output is deterministic: the same scene always gives the same bytes.
+"""
+from __future__ import annotations
+
+from typing import Dict, List
+
+import jinja2
+
+from . import ir, resources
+from ._version import __version__
+
+#: The stages of a generated solver, in the order they run in a time step (one template each).
+STAGES = ("particles", "neighbours", "rates", "integrate", "output")
+
+_KERNELS = {
+    "wendland_c2": ("WendlandC2", "mdsl/models/Kernel_Wendland1995.hpp", "Wendland (1995) C2"),
+    "cubic_spline": ("CubicSpline", "mdsl/models/Kernel_MonaghanLattanzio1985.hpp",
+                     "cubic spline, Monaghan & Lattanzio (1985)"),
+}
+
+_TERM_HEADERS = {
+    "density_diffusion": "mdsl/models/DensityDiffusion_Molteni2009.hpp",
+    "artificial_viscosity": "mdsl/models/ArtificialViscosity_Monaghan1992.hpp",
+    "laminar_viscosity": "mdsl/models/Viscosity_Morris1997.hpp",
+}
+
+_TERM_DESCRIPTIONS = {
+    "continuity": "continuity equation, drho/dt = sum_j m_j v_ij . grad W_ij (Monaghan 1992)",
+    "density_diffusion": "density diffusion (Molteni & Colagrossi 2009)",
+    "pressure_gradient": "symmetric pressure gradient, p_i/rho_i^2 + p_j/rho_j^2 (Monaghan 1992)",
+    "artificial_viscosity": "artificial viscosity (Monaghan 1992)",
+    "laminar_viscosity": "laminar viscosity (Morris, Fox & Zhu 1997)",
+    "gravity": "gravity as a body acceleration",
+}
+
+AXES = ("x", "y", "z")
+
+
+def cpp_number(value) -> str:
+    """A C++ literal that round-trips the Python number exactly (shortest repr)."""
+    if isinstance(value, bool):
+        raise TypeError("booleans are not numbers here")
+    if isinstance(value, int):
+        return str(value)
+    text = repr(float(value))
+    if "e" not in text and "." not in text and "inf" not in text and "nan" not in text:
+        text += ".0"
+    return text
+
+
+def cpp_vector(values) -> str:
+    return "Vec(" + ", ".join(cpp_number(v) for v in values) + ")"
+
+
+def _comment(origin: ir.Origin) -> str:
+    return f"{origin.text} (line {origin.line})" if origin.line else origin.text
+
+
+def _constant_decl(c: ir.Constant) -> str:
+    if c.kind == "int":
+        return f"constexpr int {c.name} = {cpp_number(int(c.value))};"
+    if c.kind == "vector":
+        items = ", ".join(cpp_number(v) for v in c.value)
+        return f"constexpr std::array<real, dim> {c.name} = {{{items}}};"
+    return f"constexpr real {c.name} = {cpp_number(c.value)};"
+
+
+def _source_call(src: ir.ParticleSource, dim: int) -> str:
+    args = []
+    for _, value in src.args:
+        args.append(cpp_vector(value) if isinstance(value, tuple) else cpp_number(value))
+    args.append("dx")
+    if src.role == "wall":
+        args.append("layers")
+    args.append("points")
+    template_arg = "" if src.generator == "wall_segment" else "<dim>"
+    return f"mdsl::{src.generator}{template_arg}({', '.join(args)});"
+
+
+def _source_comment(src: ir.ParticleSource) -> str:
+    what = "fluid" if src.role == "fluid" else "wall"
+    return f"{what} region '{src.region}': {_comment(src.origin)}"
+
+
+def context(program: ir.Program) -> Dict[str, object]:
+    """Everything the templates need, as strings, lists and booleans."""
+    if not program.constants:
+        raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
+    kernel_type, kernel_header, kernel_title = _KERNELS[program.kernel]
+    terms = {t.name for t in program.terms}
+    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp"]
+    headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
+    headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
+                "mdsl/solver_support.hpp"]
+    return {
+        "name": program.name,
+        "source_file": program.source_file,
+        "version": __version__,
+        "stages": STAGES,
+        "dim": program.dim,
+        "axes": AXES[: program.dim],
+        "vertical": program.dim - 1,
+        "headers": headers,
+        "kernel_type": f"mdsl::{kernel_type}<dim>",
+        "kernel_title": kernel_title,
+        "term_lines": [_TERM_DESCRIPTIONS[t.name] for t in program.terms],
+        "terms": sorted(terms),
+        "has": {name: (name in terms) for name in _TERM_DESCRIPTIONS},
+        "constants": [{"decl": _constant_decl(c), "comment": _comment(c.origin)}
+                      for c in program.constants],
+        "fluid_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
+                          for s in program.sources if s.role == "fluid"],
+        "wall_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
+                         for s in program.sources if s.role == "wall"],
+    }
+
+
+def environment() -> jinja2.Environment:
+    return jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(resources.template_dir())),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+
+
+def render(program: ir.Program) -> str:
+    """The whole solver as one C++ source file."""
+    return environment().get_template("solver.cpp.j2").render(**context(program))
+
+
+def template_files() -> List[str]:
+    """Every template file, for the depfile of `mdslc --depfile`."""
+    base = resources.template_dir()
+    return sorted(str(p) for p in base.rglob("*.j2"))

@@ -1,0 +1,111 @@
+"""The solver IR: what the generated C++ will compute, as frozen dataclasses.
+
+`lower.lower(scene)` builds a `Program` that still carries every physical term the method has;
+the passes in `passes.py` (pure functions `Program -> Program`) remove what the scene does not use
+and fold the numbers into named constants; `codegen.render(program)` lays the result out as C++.
+
+Nothing in here knows about Jinja or C++ syntax: a `Constant` holds a Python number, not a string.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+from dataclasses import dataclass
+from typing import Optional, Tuple, Union
+
+Number = Union[int, float]
+Vector = Tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Origin:
+    """Where a value comes from, for the comments of the generated code and for `--emit ir`."""
+    text: str            # e.g. "\\smoothing{0.02}" or "default: h/1.3"
+    line: int = 0        # source line, 0 for defaults and derived values
+
+
+@dataclass(frozen=True)
+class ParticleSource:
+    """One call of a lattice generator of `include/mdsl/geometry.hpp`.
+
+    `generator` names the function (`fill_box`, `fill_ball`, `wall_segment`, `wall_flat_box`,
+    `wall_solid_box`, `wall_solid_ball`); `args` are its geometric arguments in the order the
+    function takes them (spacing and layer count are added by the code generator)."""
+    region: str
+    role: str                                   # "fluid" | "wall"
+    generator: str
+    args: Tuple[Tuple[str, Union[float, Vector]], ...]
+    origin: Origin
+
+
+@dataclass(frozen=True)
+class Term:
+    """One term of the governing equations, named after the paper that defines it.
+
+    `equation` is "continuity" or "momentum"; `coefficient` is the scene number that scales the
+    term (a term whose coefficient is zero is removed by `passes.prune_unused_terms`)."""
+    name: str                 # e.g. "artificial_viscosity"
+    model: str                # e.g. "Monaghan1992"
+    equation: str
+    coefficient: Optional[float]
+    origin: Origin
+
+
+@dataclass(frozen=True)
+class Constant:
+    """A number folded into the generated code as `constexpr`."""
+    name: str
+    value: Union[Number, Vector]
+    kind: str                 # "real" | "int" | "vector"
+    origin: Origin
+
+
+@dataclass(frozen=True)
+class Program:
+    name: str
+    source_file: str
+    dim: int
+    kernel: str                           # "wendland_c2" | "cubic_spline"
+    smoothing_length: float
+    spacing: float
+    rho0: float
+    sound_speed: float
+    gravity: Vector                       # acceleration vector [m/s^2]
+    viscosity: Optional[float]            # dynamic viscosity mu [Pa s]; None: inviscid
+    alpha: float
+    delta: float
+    cfl: float
+    layers: int
+    end_time: float
+    output_every: float
+    domain_lo: Vector
+    domain_hi: Vector
+    fluid_top: float                      # free-surface height of the still column (hydrostatic start)
+    sources: Tuple[ParticleSource, ...]
+    terms: Tuple[Term, ...]
+    origins: Tuple[Tuple[str, Origin], ...] = ()  # where the scalar fields above came from
+    constants: Tuple[Constant, ...] = ()  # filled by passes.fold_constants
+
+    # -- small queries the code generator and the tests use ---------------------------------
+    def has_term(self, name: str) -> bool:
+        return any(t.name == name for t in self.terms)
+
+    def origin_of(self, field: str) -> Origin:
+        for key, origin in self.origins:
+            if key == field:
+                return origin
+        return Origin("derived")
+
+    def constant(self, name: str) -> Constant:
+        for c in self.constants:
+            if c.name == name:
+                return c
+        raise KeyError(name)
+
+    def replace(self, **changes) -> "Program":
+        """A copy with some fields changed (the IR is never edited in place)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_json(self) -> str:
+        """The IR as JSON, for `mdslc --emit ir`: stable key order, so it diffs well."""
+        return json.dumps(dataclasses.asdict(self), indent=2, sort_keys=False)

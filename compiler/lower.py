@@ -1,0 +1,183 @@
+"""Lowering: the checked `Scene` becomes the solver IR (`ir.Program`).
+
+This is where the scene's geometry turns into particle-generator calls and its physics into the
+full list of terms of the method (weakly-compressible SPH with the dynamic boundary condition of
+Crespo et al. 2007). Terms the scene switches off are still listed here, with a zero
+coefficient; `passes.prune_unused_terms` removes them, so the decision is visible in one place.
+"""
+from __future__ import annotations
+
+import math
+from typing import List, Optional, Tuple
+
+from . import ir
+from .diagnostics import DiagnosticSink
+from .scene import Ball, Box, Scene, Segment, Value
+
+
+def _origin(name: str, value: Value) -> ir.Origin:
+    if value.is_default:
+        return ir.Origin(f"default: {value.note}" if value.note else f"default of \\{name}")
+    return ir.Origin(f"\\{name}{{{_fmt(value.value)}}}", value.span.line)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:g}"
+
+
+def _centroid(geometry) -> Tuple[float, ...]:
+    if isinstance(geometry, Box):
+        return tuple((a + b) / 2 for a, b in zip(geometry.lo, geometry.hi))
+    if isinstance(geometry, Ball):
+        return geometry.center
+    return tuple((a + b) / 2 for a, b in zip(geometry.a, geometry.b))
+
+
+def _top(geometry, axis: int) -> float:
+    if isinstance(geometry, Box):
+        return geometry.hi[axis]
+    if isinstance(geometry, Ball):
+        return geometry.center[axis] + geometry.radius
+    return max(geometry.a[axis], geometry.b[axis])
+
+
+def _away_side(normal: Tuple[float, ...], point_on_wall, fluid_centre) -> Optional[Tuple[float, ...]]:
+    """The unit normal of a flat wall that points away from the fluid, or None if the fluid's
+    centre lies in the wall's plane (then the side is ambiguous)."""
+    s = sum(n * (c - p) for n, c, p in zip(normal, fluid_centre, point_on_wall))
+    if abs(s) < 1e-12:
+        return None
+    return tuple((-n if s > 0 else n) + 0.0 for n in normal)  # + 0.0: no negative zeros
+
+
+def _wall_source(scene: Scene, wall, fluid_centre, sink: DiagnosticSink) -> Optional[ir.ParticleSource]:
+    """The generator call for one wall.
+
+    Flat walls (lines, flat boxes) get their layers on the side away from the fluid, the first
+    layer half a spacing outside the wall's surface and each layer widened by its offset at both
+    ends. The wall lattice then continues the fluid's cell-centred lattice: the surface written in
+    the scene lies halfway between the last fluid layer and the first wall layer, and where two
+    walls meet their layers close the corner."""
+    half = 0.5 * scene.spacing.value
+    region = scene.region(wall.region)
+    g = region.geometry
+    origin = ir.Origin(f"\\boundary{{{wall.region}}}", wall.span.line)
+    if isinstance(g, Segment):
+        dx, dy = g.b[0] - g.a[0], g.b[1] - g.a[1]
+        length = math.hypot(dx, dy)
+        away = _away_side((-dy / length, dx / length), g.a, fluid_centre)
+        if away is None:
+            sink.error(f"cannot tell on which side of wall '{wall.region}' the fluid is",
+                       wall.span, notes=["the centre of the fluid region lies on the wall's line"],
+                       helps=["move the wall or the fluid so that the fluid is on one side of it"])
+            return None
+        t = (dx / length, dy / length)
+        a = tuple(p + half * (n - u) for p, n, u in zip(g.a, away, t))
+        b = tuple(p + half * (n + u) for p, n, u in zip(g.b, away, t))
+        return ir.ParticleSource(wall.region, "wall", "wall_segment",
+                                 (("a", a), ("b", b), ("away", away)), origin)
+    if isinstance(g, Ball):
+        return ir.ParticleSource(wall.region, "wall", "wall_solid_ball",
+                                 (("center", g.center), ("radius", g.radius)), origin)
+    flat = [d for d in range(scene.dim) if g.hi[d] - g.lo[d] == 0.0]
+    if not flat:
+        return ir.ParticleSource(wall.region, "wall", "wall_solid_box",
+                                 (("lo", g.lo), ("hi", g.hi)), origin)
+    if len(flat) > 1:
+        sink.error(f"wall '{wall.region}' is flat along {len(flat)} axes",
+                   region.span, notes=["a flat wall may have one zero extent: it is a plane in 3D "
+                                       "or a straight wall in 2D"],
+                   helps=["give the wall an extent along all but one axis"])
+        return None
+    normal = tuple(1.0 if d == flat[0] else 0.0 for d in range(scene.dim))
+    away = _away_side(normal, g.lo, fluid_centre)
+    if away is None:
+        sink.error(f"cannot tell on which side of wall '{wall.region}' the fluid is",
+                   wall.span, notes=["the centre of the fluid region lies in the wall's plane"])
+        return None
+    lo = tuple(l + half * n - (0.0 if d == flat[0] else half)
+               for d, (l, n) in enumerate(zip(g.lo, away)))
+    hi = tuple(u + half * n + (0.0 if d == flat[0] else half)
+               for d, (u, n) in enumerate(zip(g.hi, away)))
+    return ir.ParticleSource(wall.region, "wall", "wall_flat_box",
+                             (("lo", lo), ("hi", hi), ("away", away)), origin)
+
+
+def _fluid_source(scene: Scene) -> ir.ParticleSource:
+    region = scene.region(scene.fluid.region)
+    g = region.geometry
+    origin = ir.Origin(f"\\fluid{{{scene.fluid.name}}}{{{scene.fluid.region}}}", scene.fluid.span.line)
+    if isinstance(g, Ball):
+        return ir.ParticleSource(region.name, "fluid", "fill_ball",
+                                 (("center", g.center), ("radius", g.radius)), origin)
+    return ir.ParticleSource(region.name, "fluid", "fill_box", (("lo", g.lo), ("hi", g.hi)), origin)
+
+
+def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
+    """Scene -> Program with every term of the method listed (some possibly with zero weight)."""
+    fluid = scene.fluid
+    vertical = scene.dim - 1
+    fluid_geometry = scene.region(fluid.region).geometry
+    centre = _centroid(fluid_geometry)
+
+    sources: List[ir.ParticleSource] = [_fluid_source(scene)]
+    for wall in scene.walls:
+        source = _wall_source(scene, wall, centre, sink)
+        if source is not None:
+            sources.append(source)
+    if sink.errors:
+        return None
+
+    g = scene.gravity.value
+    gravity = tuple(-g if d == vertical else 0.0 for d in range(scene.dim))
+    mu = fluid.viscosity.value if fluid.viscosity is not None else 0.0
+    terms = (
+        ir.Term("continuity", "Monaghan1992", "continuity", 1.0, ir.Origin("the method")),
+        ir.Term("density_diffusion", "Molteni2009", "continuity", scene.delta.value,
+                _origin("parameter{delta}", scene.delta)),
+        ir.Term("pressure_gradient", "Monaghan1992", "momentum", 1.0, ir.Origin("the method")),
+        ir.Term("artificial_viscosity", "Monaghan1992", "momentum", scene.alpha.value,
+                _origin("parameter{alpha}", scene.alpha)),
+        ir.Term("laminar_viscosity", "Morris1997", "momentum", mu,
+                _origin("viscosity", fluid.viscosity) if fluid.viscosity else ir.Origin("no \\viscosity")),
+        ir.Term("gravity", "body_force", "momentum", g, _origin("parameter{g}", scene.gravity)),
+    )
+    origins = (
+        ("smoothing_length", _origin("smoothing", fluid.smoothing)),
+        ("spacing", _origin("spacing", scene.spacing)),
+        ("rho0", _origin("density", fluid.density)),
+        ("sound_speed", _origin("soundspeed", scene.sound_speed)),
+        ("gravity", _origin("parameter{g}", scene.gravity)),
+        ("alpha", _origin("parameter{alpha}", scene.alpha)),
+        ("delta", _origin("parameter{delta}", scene.delta)),
+        ("cfl", _origin("parameter{cfl}", scene.cfl)),
+        ("layers", _origin("parameter{layers}", scene.layers)),
+        ("end_time", _origin("endtime", scene.end_time)),
+        ("output_every", _origin("output", scene.output_every)),
+    )
+    if fluid.viscosity is not None:
+        origins += (("viscosity", _origin("viscosity", fluid.viscosity)),)
+    return ir.Program(
+        name=scene.name,
+        source_file=scene.source_file,
+        dim=scene.dim,
+        kernel=scene.kernel,
+        smoothing_length=fluid.smoothing.value,
+        spacing=scene.spacing.value,
+        rho0=fluid.density.value,
+        sound_speed=scene.sound_speed.value,
+        gravity=gravity,
+        viscosity=fluid.viscosity.value if fluid.viscosity is not None else None,
+        alpha=scene.alpha.value,
+        delta=scene.delta.value,
+        cfl=scene.cfl.value,
+        layers=int(scene.layers.value),
+        end_time=scene.end_time.value,
+        output_every=scene.output_every.value,
+        domain_lo=scene.domain.lo,
+        domain_hi=scene.domain.hi,
+        fluid_top=_top(fluid_geometry, vertical),
+        sources=tuple(sources),
+        terms=terms,
+        origins=origins,
+    )

@@ -1,0 +1,27 @@
+#pragma once
+// Artificial viscosity of Monaghan (1992), "Smoothed particle hydrodynamics",
+// Annu. Rev. Astron. Astrophys. 30:543-574, eq. (4.1) with beta = 0:
+//
+//   Pi_ij = -alpha * cbar_ij * mu_ij / rhobar_ij   when v_ij . r_ij < 0 (approaching), else 0,
+//   mu_ij = h v_ij . r_ij / (r_ij^2 + eta^2).
+//
+// It enters the momentum equation beside the pressure term: dv_i/dt -= sum_j m_j Pi_ij grad_i W_ij.
+#include "../config.hpp"
+
+namespace mdsl {
+
+struct ArtificialViscosityMonaghan1992 {
+    real alpha;  // dimensionless, typically 0.01-0.1
+    real h;      // smoothing length
+    real eta2;   // softening, 0.01 h^2
+
+    // mu_ij: the relative approach speed scaled by h/r, the quantity the CFL condition also needs.
+    real mu(real vdotr, real r2) const { return h * vdotr / (r2 + eta2); }
+
+    // Pi_ij for a pair with v_ij . r_ij = vdotr; zero for receding pairs.
+    real pi(real vdotr, real r2, real c_mean, real rho_mean) const {
+        return vdotr < real(0) ? -alpha * c_mean * mu(vdotr, r2) / rho_mean : real(0);
+    }
+};
+
+}  // namespace mdsl

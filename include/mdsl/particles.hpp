@@ -1,0 +1,94 @@
+#pragma once
+// Particle storage for the generated solvers: structure of arrays, kept in cell order.
+//
+// Every step the neighbour grid sorts the particles by cell (counting sort) and `reorder` applies
+// that permutation to the state arrays, so that the particles of a row of cells are one contiguous
+// index range and the pair loops stream through memory. Rates (acceleration, density rate) and
+// the per-particle terms (p/rho^2, sound speed) are recomputed after each sort and never permuted.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "config.hpp"
+#include "geometry.hpp"
+#include "neighbour_grid.hpp"
+
+namespace mdsl {
+
+enum class Kind : std::uint8_t { fluid = 0, boundary = 1 };
+
+template <int Dim>
+struct Particles {
+    // State, permuted with the particles.
+    std::array<std::vector<real>, Dim> pos;       // position
+    std::array<std::vector<real>, Dim> vel;       // velocity (v^n, or v^{n+1/2} inside a step)
+    std::vector<real> rho;                        // density (rho^n, or rho^{n+1/2} inside a step)
+    std::array<std::vector<real>, Dim> vel_eval;  // velocity where the rates are evaluated
+    std::vector<real> rho_eval;                   // density where the rates are evaluated
+    std::vector<std::uint32_t> id;                // stable identity: fluid first, then walls
+    std::vector<std::uint8_t> kind;               // Kind as a byte, for the snapshots
+
+    // Rates and per-particle terms, recomputed every step in the current order.
+    std::array<std::vector<real>, Dim> acc;       // dv/dt
+    std::vector<real> drho;                       // drho/dt
+    std::vector<real> pressure;                   // p(rho_eval)
+    std::vector<real> p_rho2;                     // p / rho_eval^2, used by every pair
+    std::vector<real> sound;                      // local speed of sound
+    std::vector<real> approach;                   // max_j h |v_ij . r_ij| / (r^2 + eta^2), for the CFL
+
+    std::size_t size() const { return rho.size(); }
+
+    void add(const Vec<Dim>& p, Kind k, real density) {
+        for (int d = 0; d < Dim; ++d) {
+            pos[d].push_back(p[d]);
+            vel[d].push_back(real(0));
+            vel_eval[d].push_back(real(0));
+        }
+        rho.push_back(density);
+        rho_eval.push_back(density);
+        id.push_back(static_cast<std::uint32_t>(id.size()));
+        kind.push_back(static_cast<std::uint8_t>(k));
+    }
+
+    // Size the rate arrays to the current particle count (after adding or removing particles).
+    void resize_rates() {
+        const std::size_t n = size();
+        for (int d = 0; d < Dim; ++d) acc[d].assign(n, real(0));
+        drho.assign(n, real(0));
+        pressure.assign(n, real(0));
+        p_rho2.assign(n, real(0));
+        sound.assign(n, real(0));
+        approach.assign(n, real(0));
+    }
+
+    // New order: place k takes the particle that was at order[k]; only the first n_keep places are
+    // kept (the grid sorts particles that left the domain to the end).
+    void reorder(const std::vector<std::uint32_t>& order, std::size_t n_keep) {
+        for (int d = 0; d < Dim; ++d) {
+            permute(pos[d], order, n_keep);
+            permute(vel[d], order, n_keep);
+            permute(vel_eval[d], order, n_keep);
+        }
+        permute(rho, order, n_keep);
+        permute(rho_eval, order, n_keep);
+        permute(id, order, n_keep);
+        permute(kind, order, n_keep);
+        if (acc[0].size() != n_keep) resize_rates();
+    }
+
+private:
+    std::vector<real> scratch_real_;
+    std::vector<std::uint32_t> scratch_u32_;
+    std::vector<std::uint8_t> scratch_u8_;
+
+    std::vector<real>& scratch(real*) { return scratch_real_; }
+    std::vector<std::uint32_t>& scratch(std::uint32_t*) { return scratch_u32_; }
+    std::vector<std::uint8_t>& scratch(std::uint8_t*) { return scratch_u8_; }
+
+    template <class T>
+    void permute(std::vector<T>& v, const std::vector<std::uint32_t>& order, std::size_t n_keep) {
+        apply_permutation(v, order, scratch(static_cast<T*>(nullptr)), n_keep);
+    }
+};
+
+}  // namespace mdsl
