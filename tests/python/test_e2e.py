@@ -1,0 +1,212 @@
+"""End to end: scene -> mdslc --emit exe -> run -> outputs checked against physics.
+
+Tolerances are stated next to each check with the reason for them. These tests build real solvers
+(a few seconds each) and run them for short simulated times.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from conftest import EXAMPLES, SCENES
+
+G = 9.81
+
+
+def read_csv(path: Path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    data = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    return data
+
+
+def at_time(data, t):
+    m = np.isclose(data["t"], t, atol=1e-9)
+    assert m.any(), f"no rows at t = {t}; times: {sorted(set(data['t']))}"
+    return {k: v[m] for k, v in data.items()}
+
+
+# --- the seed's dam break -------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def seed_run(build_solver, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("seed")
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    _, stats = solver.run_with_stats(tmp, "--t-end", "0.1", "--every", "0.05", "--out", "out",
+                                     "--csv", "run.csv", "--csv-fields", "vx,vy,p")
+    return tmp, stats, read_csv(tmp / "run.csv")
+
+
+def test_seed_run_finishes_and_counts_mass(seed_run):
+    _, stats, _ = seed_run
+    assert stats["status"] == "ok"
+    assert stats["t_end"] == pytest.approx(0.1, abs=1e-12)
+    assert stats["n_fluid"] > 2000 and stats["n_boundary"] > 300
+    # Fluid mass is carried by particles of fixed mass: what is in the domain plus what left it
+    # must be what there was, to round-off.
+    assert stats["mass_final"] + stats["mass_removed"] == pytest.approx(stats["mass_initial"], rel=1e-12)
+    assert stats["mass_initial"] == pytest.approx(1000 * 0.5 * 1.0, rel=0.05)  # rho0 * column area
+
+
+def test_seed_run_stays_finite(seed_run):
+    _, _, data = seed_run
+    for key in ("x", "y", "rho", "vx", "vy", "p"):
+        assert np.all(np.isfinite(data[key])), key
+    # Weakly compressible: density within a few percent of rho0 (c0 = 10 x the flow speed scale).
+    assert np.all(np.abs(data["rho"] / 1000 - 1) < 0.03)
+
+
+def test_seed_column_top_falls_no_faster_than_free_fall(seed_run):
+    _, _, data = seed_run
+    start, end = at_time(data, 0.0), at_time(data, 0.1)
+    top_ids = start["id"][start["y"] > start["y"].max() - 1e-9]
+    top_now = end["y"][np.isin(end["id"], top_ids)]
+    drop = start["y"].max() - top_now.min()
+    free_fall = 0.5 * G * 0.1 ** 2
+    dx = 0.02 / 1.3
+    # Nothing falls faster than free fall (numerical slack: a tenth of a particle spacing)...
+    assert drop <= free_fall + 0.1 * dx
+    # ...and the top of this tall, open column does fall, nearly freely at first (its pressure
+    # field decays over a column width). Gravity divided by density would leave it standing.
+    assert drop >= 0.5 * free_fall
+
+
+def test_seed_front_moves_outward_no_faster_than_ritter(seed_run):
+    _, _, data = seed_run
+    start, end = at_time(data, 0.0), at_time(data, 0.1)
+    advance = end["x"].max() - start["x"].max()
+    # The dam-break front cannot outrun Ritter's shallow-water front speed 2 sqrt(g H).
+    assert advance <= 2 * math.sqrt(G * 1.0) * 0.1
+    # It does move: at least a few particle spacings in 0.1 s.
+    assert advance >= 3 * (0.02 / 1.3)
+
+
+def test_seed_snapshots_readable(seed_run):
+    tmp, stats, _ = seed_run
+    xdmf = (tmp / "out" / "dam_break.xdmf").read_text()
+    files = sorted((tmp / "out").glob("dam_break_*.h5"))
+    assert len(files) == 3 == stats["outputs"]  # t = 0, 0.05, 0.1
+    for f in files:
+        assert f.name in xdmf
+    with h5py.File(files[-1]) as h:
+        assert h.attrs["time"] == pytest.approx(0.1)
+        n = h["position"].shape[0]
+        assert n == stats["n_fluid"] + stats["n_boundary"] - stats["n_removed"]
+        assert h["velocity"].shape == (n, 3) and h["density"].shape == (n,)
+        assert np.all(h["position"][:, 2] == 0)  # 2D scene
+
+
+def test_seed_water_falls_off_the_open_floor(build_solver, tmp_path):
+    """The seed's floor is open at its left end, under the column: water that runs off it leaves
+    the domain, is removed and counted, and the mass balance still closes."""
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    _, stats = solver.run_with_stats(tmp_path, "--t-end", "0.4", "--every", "0.4", "--out", "")
+    assert stats["status"] == "ok"
+    assert stats["n_removed"] > 0
+    assert stats["mass_final"] + stats["mass_removed"] == pytest.approx(stats["mass_initial"], rel=1e-12)
+
+
+# --- a column at rest --------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def hydrostatic(build_solver, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("hydrostatic")
+    solver = build_solver(SCENES / "hydrostatic_tank.mdsl")
+    _, stats = solver.run_with_stats(tmp, "--csv", "run.csv", "--csv-fields", "vx,vy,p", "--out", "")
+    return stats, read_csv(tmp / "run.csv")
+
+
+def test_column_at_rest_stays_at_rest(hydrostatic):
+    stats, data = hydrostatic
+    assert stats["status"] == "ok" and stats["n_removed"] == 0
+    scale = math.sqrt(G * 1.0)
+    # The start is balanced (hydrostatic fluid density, wall pressure extrapolated from it); what
+    # remains is acoustic noise. Measured: about 0.05 sqrt(gH) at most over the run.
+    assert stats["max_speed"] < 0.1 * scale
+    end = at_time(data, stats["t_end"])
+    assert np.hypot(end["vx"], end["vy"]).max() < 0.05 * scale
+
+
+def test_bottom_pressure_is_hydrostatic(hydrostatic):
+    stats, data = hydrostatic
+    end = at_time(data, stats["t_end"])
+    dx = 0.025
+    surface = end["y"].max() + dx / 2
+    rho_g = 1000 * G
+    # Away from the side walls, so the check is about the floor.
+    inner = np.abs(end["x"] - 0.5) < 0.3
+    # The bottom layer of fluid: its mean pressure against rho0 g (H - y) at its mean height.
+    layer = inner & (end["y"] < dx)
+    expected = rho_g * (surface - end["y"][layer].mean())
+    assert end["p"][layer].mean() == pytest.approx(expected, rel=0.05)
+    # The pressure profile of the lower half, extrapolated to the floor: rho0 g H within 5%.
+    lower = inner & (end["y"] < 0.5)
+    slope, intercept = np.polyfit(end["y"][lower], end["p"][lower], 1)
+    assert intercept == pytest.approx(rho_g * surface, rel=0.05)
+    assert -slope == pytest.approx(rho_g, rel=0.15)  # Molteni diffusion flattens it slowly
+
+
+# --- 3D -------------------------------------------------------------------------------------------
+
+def test_3d_column_collapses(build_solver, tmp_path):
+    solver = build_solver(SCENES / "column_3d.mdsl")
+    _, stats = solver.run_with_stats(tmp_path, "--csv", "run.csv", "--out", "out")
+    assert stats["status"] == "ok" and stats["dim"] == 3
+    assert stats["n_fluid"] == 10 * 10 * 10
+    assert stats["mass_final"] + stats["mass_removed"] == pytest.approx(stats["mass_initial"], rel=1e-12)
+    data = read_csv(tmp_path / "run.csv")
+    assert set(data) >= {"t", "id", "x", "y", "z", "rho"}
+    start, end = at_time(data, 0.0), at_time(data, 0.1)
+    drop = start["z"].max() - end["z"][np.isin(end["id"], start["id"][start["z"] == start["z"].max()])].min()
+    assert 0 < drop <= 0.5 * G * 0.1 ** 2 + 0.002
+    assert end["x"].max() > start["x"].max() + 0.02   # spreads along x ...
+    assert end["y"].max() > start["y"].max() + 0.02   # ... and y
+    assert end["z"].min() > -0.01                      # and the floor holds it
+    with h5py.File(sorted((tmp_path / "out").glob("*.h5"))[-1]) as h:
+        assert np.any(h["position"][:, 2] != 0)
+
+
+# --- the guard ------------------------------------------------------------------------------------
+
+def test_unstable_run_stops_with_a_message_and_keeps_output(build_solver, tmp_path):
+    solver = build_solver(SCENES / "unstable.mdsl")
+    stats_file = tmp_path / "stats.json"
+    result = solver.run("--out", "out", "--stats", stats_file, cwd=tmp_path, expect=3)
+    err = result.stderr
+    assert "unstable at step" in err and "t = " in err and "fluid particle" in err
+    assert "last good snapshot" in err
+    import json
+    stats = json.loads(stats_file.read_text())
+    assert stats["status"] == "unstable" and "message" in stats
+    files = sorted((tmp_path / "out").glob("unstable_*.h5"))
+    assert files, "no snapshot kept"
+    with h5py.File(files[-1]) as h:
+        assert np.all(np.isfinite(h["density"][:]))
+    assert all(f.name in (tmp_path / "out" / "unstable.xdmf").read_text() for f in files)
+
+
+# --- the solver's command line --------------------------------------------------------------------
+
+def test_solver_help_and_usage_errors(build_solver, tmp_path):
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    help_text = solver.run("--help", cwd=tmp_path).stdout
+    for option in ("--t-end", "--every", "--out", "--csv", "--csv-fields", "--threads", "--stats",
+                   "--quiet"):
+        assert option in help_text
+    bad = solver.run("--t-ned", "1", cwd=tmp_path, expect=1)
+    assert "--t-end" in bad.stderr  # suggests the option meant
+    bad = solver.run("--csv", "x.csv", "--csv-fields", "vz", cwd=tmp_path, expect=1)
+    assert "vz" in bad.stderr
+    bad = solver.run("--t-end", "-1", cwd=tmp_path, expect=1)
+    assert "t-end" in bad.stderr
+
+
+def test_csv_has_the_seed_columns_and_extra_fields(seed_run):
+    tmp, stats, _ = seed_run
+    header = (tmp / "run.csv").read_text().splitlines()[0]
+    assert header == "t,id,x,y,rho,vx,vy,p"
