@@ -210,3 +210,34 @@ def test_csv_has_the_seed_columns_and_extra_fields(seed_run):
     tmp, stats, _ = seed_run
     header = (tmp / "run.csv").read_text().splitlines()[0]
     assert header == "t,id,x,y,rho,vx,vy,p"
+
+
+# --- every kind of wall ---------------------------------------------------------------------------
+
+def test_walls_of_every_kind_hold_the_water(build_solver, tmp_path):
+    """A column falls on a circle, onto a solid floor, against a flat wall and up a slanted line:
+    no fluid particle may be found inside any wall (half a spacing of slack: the wall surface lies
+    halfway between the last fluid row and the first wall row)."""
+    solver = build_solver(SCENES / "walls_2d.mdsl")
+    _, stats = solver.run_with_stats(tmp_path, "--csv", "run.csv", "--out", "")
+    assert stats["status"] == "ok"
+    assert stats["mass_final"] + stats["mass_removed"] == pytest.approx(stats["mass_initial"], rel=1e-12)
+    data = read_csv(tmp_path / "run.csv")
+    dx = 0.01
+    x, y = data["x"], data["y"]
+    in_slab = (x > -0.1) & (x < 1.1) & (y < -dx / 2) & (y > -0.1)
+    in_rock = np.hypot(x - 0.4, y - 0.1) < 0.08 - dx / 2
+    behind_left = (x < -dx / 2) & (y < 1.0)
+    # The ramp from (0.8, 0) to (1.0, 0.5): distance on its dry side, within its length.
+    a, b = np.array([0.8, 0.0]), np.array([1.0, 0.5])
+    t_hat = (b - a) / np.linalg.norm(b - a)
+    normal = np.array([t_hat[1], -t_hat[0]])            # points to the dry side (+x)
+    rel = np.stack([x, y], axis=1) - a
+    along, across = rel @ t_hat, rel @ normal
+    behind_ramp = (across > dx / 2) & (along > 0) & (along < np.linalg.norm(b - a))
+    for name, mask in (("slab", in_slab), ("rock", in_rock), ("left", behind_left),
+                       ("ramp", behind_ramp)):
+        assert not mask.any(), f"{mask.sum()} fluid particle rows inside wall '{name}'"
+    # The water did reach every wall: the floor under the column and the ramp.
+    end = at_time(data, 0.5)
+    assert end["x"].max() > 0.8

@@ -1,0 +1,84 @@
+// The pair terms of the governing equations, checked as the continuum operators they approximate,
+// on a regular 2D lattice around one particle (no boundary: the kernel support is full).
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <functional>
+
+#include "mdsl/models/ArtificialViscosity_Monaghan1992.hpp"
+#include "mdsl/models/DensityDiffusion_Molteni2009.hpp"
+#include "mdsl/models/Kernel_Wendland1995.hpp"
+#include "mdsl/models/Viscosity_Morris1997.hpp"
+
+using mdsl::real;
+
+namespace {
+
+constexpr double dx = 0.01;
+constexpr double h = 1.3 * dx;
+
+// Sum over the lattice neighbours j of particle i at the origin of f(rx, ry, r2, F).
+double lattice_sum(const std::function<double(double, double, double, double)>& f) {
+    const mdsl::WendlandC2<2> kernel{real(h)};
+    double sum = 0;
+    const int m = int(std::ceil(2 * h / dx)) + 1;
+    for (int a = -m; a <= m; ++a)
+        for (int b = -m; b <= m; ++b) {
+            if (a == 0 && b == 0) continue;
+            const double rx = -a * dx, ry = -b * dx;  // r_ij = r_i - r_j with r_i = 0
+            const double r2 = rx * rx + ry * ry;
+            if (r2 >= 4 * h * h) continue;
+            sum += f(rx, ry, r2, double(kernel.F(real(std::sqrt(r2)))));
+        }
+    return sum;
+}
+
+}  // namespace
+
+TEST_CASE("Morris (1997) viscosity approximates nu times the Laplacian of v", "[models]") {
+    const double rho0 = 1000, mu = 1e-3, mass = rho0 * dx * dx, eta2 = 0.01 * h * h;
+    const mdsl::LaminarViscosityMorris1997 visc{real(mu), real(eta2)};
+    // u(x, y) = y^2: nu * d2u/dy2 = 2 mu / rho0.
+    const double acc = lattice_sum([&](double, double ry, double r2, double F) {
+        const double uj = ry * ry;  // y_j = -ry, u_j = y_j^2; u_i = 0
+        return double(visc.factor(real(mass), real(F), real(r2), real(rho0), real(rho0))) * (0 - uj);
+    });
+    // Discretisation error on a lattice at h = 1.3 dx is a few percent (eta^2 and the lattice sum).
+    CHECK(acc == Approx(2 * mu / rho0).epsilon(0.05));
+    // A linear shear flow u = y has no viscous acceleration.
+    const double shear = lattice_sum([&](double, double ry, double r2, double F) {
+        return double(visc.factor(real(mass), real(F), real(r2), real(rho0), real(rho0))) * (0 - (-ry));
+    });
+    CHECK(std::abs(shear) < 1e-12);
+}
+
+TEST_CASE("Molteni & Colagrossi (2009) diffusion approximates delta h c0 times the Laplacian of rho",
+          "[models]") {
+    const double rho0 = 1000, c0 = 40, delta = 0.1, eta2 = 0.01 * h * h;
+    const double coeff = 2 * delta * h * c0, volume = dx * dx;
+    const mdsl::DensityDiffusionMolteni2009 diffusion{real(coeff), real(eta2)};
+    const double k = 50;  // rho = rho0 + k x^2: Laplacian 2k
+    const double rate = lattice_sum([&](double rx, double, double r2, double F) {
+        const double rho_j = rho0 + k * rx * rx;
+        return double(diffusion.rate(real(rho0), real(rho_j), real(volume), real(F), real(r2)));
+    });
+    CHECK(rate == Approx(delta * h * c0 * 2 * k).epsilon(0.05));
+    // A linear density field (a hydrostatic column, far from its surface) is left alone.
+    const double linear = lattice_sum([&](double, double ry, double r2, double F) {
+        return double(diffusion.rate(real(rho0), real(rho0 - 3 * ry), real(volume), real(F), real(r2)));
+    });
+    CHECK(std::abs(linear) < 1e-9);
+    // Sign: a denser neighbour raises rho_i.
+    CHECK(diffusion.rate(real(rho0), real(rho0 + 1), real(volume), real(-1), real(dx * dx)) > 0);
+}
+
+TEST_CASE("Monaghan (1992) artificial viscosity acts only on approaching pairs", "[models]") {
+    const mdsl::ArtificialViscosityMonaghan1992 av{real(0.1), real(h), real(0.01 * h * h)};
+    const real r2 = real(dx * dx);
+    CHECK(av.pi(real(+0.5 * dx), r2, real(40), real(1000)) == 0);          // receding
+    const real approaching = av.pi(real(-0.5 * dx), r2, real(40), real(1000));
+    CHECK(approaching > 0);                                                 // a repulsive pressure
+    // Pi = -alpha c mu / rho with mu = h v.r / (r^2 + eta^2).
+    const double mu = h * (-0.5 * dx) / (dx * dx + 0.01 * h * h);
+    CHECK(double(approaching) == Approx(-0.1 * 40 * mu / 1000).epsilon(1e-5));
+}
