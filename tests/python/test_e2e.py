@@ -241,3 +241,16 @@ def test_walls_of_every_kind_hold_the_water(build_solver, tmp_path):
     # The water did reach every wall: the floor under the column and the ramp.
     end = at_time(data, 0.5)
     assert end["x"].max() > 0.8
+
+
+def test_results_do_not_depend_on_the_thread_count(build_solver, tmp_path):
+    """Each particle gathers its sums in a fixed order and the sort is stable, so one thread and
+    two give the same bits: a run can be reproduced on any machine size."""
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    outputs = []
+    for threads in ("1", "2"):
+        csv_file = tmp_path / f"t{threads}.csv"
+        solver.run("--t-end", "0.02", "--every", "0.01", "--out", "", "--threads", threads,
+                   "--csv", csv_file, "--csv-fields", "vx,vy,p", "--quiet", cwd=tmp_path)
+        outputs.append(csv_file.read_text())
+    assert outputs[0] == outputs[1]
