@@ -84,19 +84,29 @@ std::size_t fill_box(const Vec<Dim>& lo, const Vec<Dim>& hi, real dx, Points<Dim
     return out.size() - before;
 }
 
-// Fluid ball |p - c| < R on the cell-centred lattice whose cell corners include c, so the ball is
-// symmetric about c.
-template <int Dim>
-std::size_t fill_ball(const Vec<Dim>& c, real R, real dx, Points<Dim>& out) {
-    detail::require_spacing(dx, "fill_ball");
+namespace detail {
+// Calls f(p, |p - c|) for every cell centre p = c + (i + 1/2) dx of the lattice whose cell corners
+// include c (so a ball is symmetric about c) that can lie within R of c.
+template <int Dim, class F>
+void for_each_ball_cell(const Vec<Dim>& c, real R, real dx, F&& f) {
     const long m = long(std::ceil(R / dx)) + 1;  // lattice indices -m .. m-1 cover [-R, R]
     std::array<long, Dim> n;
     n.fill(2 * m);
-    const std::size_t before = out.size();
-    detail::for_each_index<Dim>(n, [&](const std::array<long, Dim>& i) {
+    for_each_index<Dim>(n, [&](const std::array<long, Dim>& i) {
         Vec<Dim> p;
         for (int d = 0; d < Dim; ++d) p[d] = c[d] + (real(i[d] - m) + real(0.5)) * dx;
-        if ((p - c).norm() < R) out.push_back(p);
+        f(p, (p - c).norm());
+    });
+}
+}  // namespace detail
+
+// Fluid ball |p - c| < R on the cell-centred lattice whose cell corners include c.
+template <int Dim>
+std::size_t fill_ball(const Vec<Dim>& c, real R, real dx, Points<Dim>& out) {
+    detail::require_spacing(dx, "fill_ball");
+    const std::size_t before = out.size();
+    detail::for_each_ball_cell<Dim>(c, R, dx, [&](const Vec<Dim>& p, real r) {
+        if (r < R) out.push_back(p);
     });
     return out.size() - before;
 }
@@ -218,14 +228,8 @@ std::size_t wall_solid_ball(const Vec<Dim>& c, real R, real dx, int layers, Poin
     detail::require_layers(layers, "wall_solid_ball");
     if (!(R > 0)) throw std::invalid_argument("wall_solid_ball: the radius must be positive");
     const real inner = R - real(layers) * dx;
-    const long m = long(std::ceil(R / dx));  // cell indices -m .. m-1 per axis
-    std::array<long, Dim> n;
-    n.fill(2 * m);
     const std::size_t before = out.size();
-    detail::for_each_index<Dim>(n, [&](const std::array<long, Dim>& i) {
-        Vec<Dim> p;
-        for (int d = 0; d < Dim; ++d) p[d] = c[d] + (real(i[d] - m) + real(0.5)) * dx;
-        const real r = (p - c).norm();
+    detail::for_each_ball_cell<Dim>(c, R, dx, [&](const Vec<Dim>& p, real r) {
         if (r >= inner && r < R) out.push_back(p);
     });
     return out.size() - before;
