@@ -103,6 +103,47 @@ def _wall_source(scene: Scene, wall, fluid_centre, sink: DiagnosticSink) -> Opti
                              (("lo", lo), ("hi", hi), ("away", away)), origin)
 
 
+def _wall_extent(source: ir.ParticleSource, dx: float, layers: int):
+    """Bounding box of the particles a wall generator makes (flat walls: all their rows)."""
+    args = dict(source.args)
+    reach = (layers - 1) * dx
+    if source.generator == "wall_segment":
+        a, b, away = args["a"], args["b"], args["away"]
+        length = math.dist(a, b)
+        t = tuple((q - p) / length for p, q in zip(a, b))
+        corners = [tuple(p + s * reach * u + reach * n for p, u, n in zip(end, t, away))
+                   for end, s in ((a, -1), (b, 1))] + [a, b]
+    elif source.generator == "wall_flat_box":
+        lo, hi, away = args["lo"], args["hi"], args["away"]
+        corners = [tuple(x + reach * n for x, n in zip(lo, away)), lo, hi,
+                   tuple(x + reach * n for x, n in zip(hi, away))]
+        grow = [0.0 if n != 0 else reach for n in away]
+        corners += [tuple(x - g for x, g in zip(lo, grow)), tuple(x + g for x, g in zip(hi, grow))]
+    elif source.generator == "wall_solid_ball":
+        c, r = args["center"], args["radius"]
+        corners = [tuple(x - r for x in c), tuple(x + r for x in c)]
+    else:
+        corners = [args["lo"], args["hi"]]
+    lo = tuple(min(p[d] for p in corners) for d in range(len(corners[0])))
+    hi = tuple(max(p[d] for p in corners) for d in range(len(corners[0])))
+    return lo, hi
+
+
+def _check_room(scene: Scene, wall, source: ir.ParticleSource, sink: DiagnosticSink) -> None:
+    """Every wall particle must start inside the domain, or it would be dropped at once."""
+    lo, hi = _wall_extent(source, scene.spacing.value, int(scene.layers.value))
+    d_lo, d_hi = scene.domain.lo, scene.domain.hi
+    for d, axis in enumerate("xyz"[: scene.dim]):
+        if lo[d] < d_lo[d] or hi[d] >= d_hi[d]:
+            sink.error(f"the particles of wall '{wall.region}' reach outside the domain along {axis}",
+                       wall.span,
+                       notes=[f"its {scene.layers.value:g} rows of particles span {axis} from "
+                              f"{lo[d]:g} to {hi[d]:g}; the domain spans {d_lo[d]:g} to {d_hi[d]:g}"],
+                       helps=["enlarge the \\domain region (or leave \\domain out: the default "
+                              "leaves room for the walls)"])
+            return
+
+
 def _fluid_source(scene: Scene) -> ir.ParticleSource:
     region = scene.region(scene.fluid.region)
     g = region.geometry
@@ -125,6 +166,7 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         source = _wall_source(scene, wall, centre, sink)
         if source is not None:
             sources.append(source)
+            _check_room(scene, wall, source, sink)
     if sink.errors:
         return None
 

@@ -151,7 +151,8 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  --t-end T          simulated end time in seconds (default: " + detail::format_number(info.t_end) + ")\n";
     h += "  --every DT         write a snapshot every DT seconds of simulated time (default: " +
          detail::format_number(info.every) + ")\n";
-    h += "  --out DIR          directory for HDF5 snapshots and the XDMF index (default: " + info.out_dir + ")\n";
+    h += "  --out DIR          directory for HDF5 snapshots and the XDMF index, '' for none (default: " +
+         info.out_dir + ")\n";
     h += "  --csv FILE         also write fluid particles to a CSV file (default: none)\n";
     h += "  --csv-fields LIST  extra CSV columns, comma-separated, from: " + fields + " (default: none)\n";
     h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores (default: 0)\n";

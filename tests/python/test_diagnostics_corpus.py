@@ -1,7 +1,8 @@
 """Golden diagnostics: every `tests/diagnostics/*.mdsl` holds one mistake (or, in the `many_*`
 files, several); its `.expected` is the exact text the compiler prints for it.
 
-The front end runs as the real pipeline runs it: parse, stop if there were syntax errors, check.
+Each case runs through the real pipeline (parse, check, lower), which stops after the first phase
+that found errors.
 Update the golden files after a deliberate change of wording with
 
     MDSL_UPDATE_GOLDEN=1 .venv/bin/python -m pytest tests/python/test_diagnostics_corpus.py
@@ -16,9 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from mdsl.check import check
-from mdsl.diagnostics import DiagnosticSink, UserError, render_all
-from mdsl.parser import parse
+from mdsl import pipeline
+from mdsl.diagnostics import UserError, render_all
 
 CORPUS = Path(__file__).resolve().parents[1] / "diagnostics"
 CASES = sorted(CORPUS.glob("*.mdsl"))
@@ -26,17 +26,14 @@ UPDATE = os.environ.get("MDSL_UPDATE_GOLDEN") == "1"
 
 
 def front_end(path: Path):
-    """(sink, rendered text) of parse + check, stopping between phases like the pipeline."""
+    """(errors, rendered text) of compiling one case."""
     text = path.read_text()
-    sink = DiagnosticSink()
     try:
-        tree = parse(text, path.name, sink)
-        sink.raise_if_errors()
-        check(tree, sink)
-        sink.raise_if_errors()
-    except UserError:
-        pass
-    return sink, render_all(sink.items, {path.name: text}) + "\n"
+        diagnostics = pipeline.compile_program(text, path.name).warnings
+    except UserError as e:
+        diagnostics = e.diagnostics
+    errors = [d for d in diagnostics if d.severity == "error"]
+    return errors, render_all(diagnostics, {path.name: text}) + "\n"
 
 
 def test_corpus_has_enough_cases():
@@ -50,9 +47,9 @@ def test_every_expected_file_has_its_case():
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: p.stem)
 def test_diagnostics_match_golden(path: Path):
-    sink, got = front_end(path)
+    errors, got = front_end(path)
     # A case that compiles cleanly tests nothing: each must hold a mistake.
-    assert sink.errors, f"{path.name} compiled without errors"
+    assert errors, f"{path.name} compiled without errors"
     golden = path.with_suffix(".expected")
     if UPDATE:
         golden.write_text(got)
@@ -68,5 +65,5 @@ def test_diagnostics_match_golden(path: Path):
 
 def test_many_errors_reports_all_of_them():
     for name, at_least in (("many_errors.mdsl", 5), ("many_syntax_errors.mdsl", 5)):
-        sink, _ = front_end(CORPUS / name)
-        assert len(sink.errors) >= at_least, name
+        errors, _ = front_end(CORPUS / name)
+        assert len(errors) >= at_least, name
