@@ -326,8 +326,17 @@ mdsl::StepSummary finish_step(Particles& particles, real dt) {
 }
 
 // --- Stage: output -------------------------------------------------------------------------------
-// A view of the particles for the HDF5/XDMF snapshots and the CSV file (nothing is copied).
-mdsl::SnapshotData snapshot(const Particles& particles, double t, std::uint64_t step) {
+// A view of the particles for the HDF5/XDMF snapshots and the CSV file. The pressure array holds
+// p at the densities the last rates were evaluated with; it is refreshed from the densities at the
+// end of the step first, so the pressure written matches the density written.
+mdsl::SnapshotData snapshot(Particles& particles, double t, std::uint64_t step) {
+    const std::int64_t n = static_cast<std::int64_t>(particles.size());
+    const std::uint8_t* MDSL_RESTRICT kind = particles.kind.data();
+    const real* MDSL_RESTRICT rho = particles.rho.data();
+    real* MDSL_RESTRICT pressure = particles.pressure.data();
+    MDSL_OMP_PARALLEL_FOR_STATIC
+    for (std::int64_t i = 0; i < n; ++i) pressure[i] = eos.pressure(kind[i] == fluid ? rho[i] : std::max(rho[i], rho0));
+
     mdsl::SnapshotData s{};
     s.time = t;
     s.step = step;
