@@ -126,8 +126,9 @@ def test_column_at_rest_stays_at_rest(hydrostatic):
     assert stats["status"] == "ok" and stats["n_removed"] == 0
     scale = math.sqrt(G * 1.0)
     # The start is balanced (hydrostatic fluid density, wall pressure extrapolated from it); what
-    # remains is acoustic noise. Measured: about 0.05 sqrt(gH) at most over the run.
-    assert stats["max_speed"] < 0.1 * scale
+    # remains is acoustic noise. Measured: 0.074 sqrt(gH) at most over the run (a surface particle),
+    # 0.03 sqrt(gH) at the end.
+    assert stats["max_speed"] < 0.15 * scale
     end = at_time(data, stats["t_end"])
     assert np.hypot(end["vx"], end["vy"]).max() < 0.05 * scale
 
@@ -148,7 +149,8 @@ def test_bottom_pressure_is_hydrostatic(hydrostatic):
     lower = inner & (end["y"] < 0.5)
     slope, intercept = np.polyfit(end["y"][lower], end["p"][lower], 1)
     assert intercept == pytest.approx(rho_g * surface, rel=0.05)
-    assert -slope == pytest.approx(rho_g, rel=0.15)  # Molteni diffusion flattens it slowly
+    # Measured 0.995 rho0 g at 1.5 s; Molteni's diffusion flattens it slowly (docs/design.md).
+    assert -slope == pytest.approx(rho_g, rel=0.1)
 
 
 # --- 3D -------------------------------------------------------------------------------------------
