@@ -68,3 +68,12 @@ def test_header_names_scene_and_template():
     head = "\n".join(cpp.splitlines()[:8])
     assert "examples/seed_dam_break.mdsl" in head and "solver.cpp.j2" in head
     assert "Do NOT modify by hand" in head
+
+
+def test_kernel_choice_reaches_the_code():
+    text = (REPO / CASES["seed_dam_break"]).read_text()
+    cubic, _ = pipeline.compile_to_cpp(text + "\\kernel{cubic_spline}\n", "s.mdsl")
+    assert "constexpr mdsl::CubicSpline<dim> kernel{h};" in cubic
+    assert "Kernel_MonaghanLattanzio1985.hpp" in cubic and "Wendland" not in cubic
+    wendland = generate(CASES["seed_dam_break"])
+    assert "constexpr mdsl::WendlandC2<dim> kernel{h};" in wendland
