@@ -33,6 +33,7 @@ struct Particles {
     std::vector<real> drho;                       // drho/dt
     std::vector<real> pressure;                   // p(rho_eval)
     std::vector<real> p_rho2;                     // p / rho_eval^2, used by every pair
+    std::vector<real> inv_rho;                    // 1 / rho_eval, so pairs multiply, not divide
     std::vector<real> sound;                      // local speed of sound
     std::vector<real> approach;                   // max_j h |v_ij . r_ij| / (r^2 + eta^2), for the CFL
 
@@ -57,6 +58,7 @@ struct Particles {
         drho.assign(n, real(0));
         pressure.assign(n, real(0));
         p_rho2.assign(n, real(0));
+        inv_rho.assign(n, real(0));
         sound.assign(n, real(0));
         approach.assign(n, real(0));
     }

@@ -41,13 +41,13 @@ TEST_CASE("Morris (1997) viscosity approximates nu times the Laplacian of v", "[
     // u(x, y) = y^2: nu * d2u/dy2 = 2 mu / rho0.
     const double acc = lattice_sum([&](double, double ry, double r2, double F) {
         const double uj = ry * ry;  // y_j = -ry, u_j = y_j^2; u_i = 0
-        return double(visc.factor(real(mass), real(F), real(r2), real(rho0), real(rho0))) * (0 - uj);
+        return double(visc.factor(real(mass), real(F), real(r2), real(1 / rho0), real(1 / rho0))) * (0 - uj);
     });
     // Discretisation error on a lattice at h = 1.3 dx is a few percent (eta^2 and the lattice sum).
     CHECK(acc == Approx(2 * mu / rho0).epsilon(0.05));
     // A linear shear flow u = y has no viscous acceleration.
     const double shear = lattice_sum([&](double, double ry, double r2, double F) {
-        return double(visc.factor(real(mass), real(F), real(r2), real(rho0), real(rho0))) * (0 - (-ry));
+        return double(visc.factor(real(mass), real(F), real(r2), real(1 / rho0), real(1 / rho0))) * (0 - (-ry));
     });
     CHECK(std::abs(shear) < 1e-12);
 }

@@ -173,6 +173,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
     const std::uint8_t* MDSL_RESTRICT kind = particles.kind.data();
     real* MDSL_RESTRICT pressure = particles.pressure.data();
     real* MDSL_RESTRICT p_rho2 = particles.p_rho2.data();
+    real* MDSL_RESTRICT inv_rho = particles.inv_rho.data();
     real* MDSL_RESTRICT sound = particles.sound.data();
 
     // Per-particle terms, once per step. Wall particles never pull on the fluid: their density is
@@ -181,7 +182,8 @@ void compute_rates(const Grid& grid, Particles& particles) {
     for (std::int64_t i = 0; i < n; ++i) {
         const real r = kind[i] == fluid ? rho[i] : std::max(rho[i], rho0);
         pressure[i] = eos.pressure(r);
-        p_rho2[i] = pressure[i] / (r * r);
+        inv_rho[i] = real(1) / r;
+        p_rho2[i] = pressure[i] * inv_rho[i] * inv_rho[i];
         sound[i] = eos.sound_speed(r);
     }
 
@@ -201,7 +203,6 @@ void compute_rates(const Grid& grid, Particles& particles) {
             const real xi = x[i], vxi = vx[i];
             const real yi = y[i], vyi = vy[i];
             const real zi = z[i], vzi = vz[i];
-            const real rhoi = rho[i];
             real drhoi = 0;
             if (kind[i] != fluid) {
                 // Wall particle: continuity only, drho_i/dt = sum_j m_j v_ij . grad_i W_ij.
@@ -224,6 +225,8 @@ void compute_rates(const Grid& grid, Particles& particles) {
                 continue;
             }
             const real pri = p_rho2[i];
+            const real rhoi = rho[i];
+            const real inv_rhoi = inv_rho[i];
             const real ci = sound[i];
             real axi = 0;
             real ayi = 0;
@@ -245,13 +248,13 @@ void compute_rates(const Grid& grid, Particles& particles) {
 
                     // continuity
                     drhoi += mass * F * vdotr;
-                    if (kind[j] == fluid) drhoi += density_diffusion.rate(rhoi, rho[j], mass / rho[j], F, r2);
+                    if (kind[j] == fluid) drhoi += density_diffusion.rate(rhoi, rho[j], mass * inv_rho[j], F, r2);
 
                     // momentum: pressure gradient + artificial viscosity
                     real pair = pri + p_rho2[j];
                     pair += artificial_viscosity.pi(vdotr, r2, real(0.5) * (ci + sound[j]), real(0.5) * (rhoi + rho[j]));
                     const real scale = -mass * pair * F;
-                    const real visc = laminar_viscosity.factor(mass, F, r2, rhoi, rho[j]);
+                    const real visc = laminar_viscosity.factor(mass, F, r2, inv_rhoi, inv_rho[j]);
                     axi += scale * rx + visc * wx;
                     ayi += scale * ry + visc * wy;
                     azi += scale * rz + visc * wz;

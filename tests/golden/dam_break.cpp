@@ -162,6 +162,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
     const std::uint8_t* MDSL_RESTRICT kind = particles.kind.data();
     real* MDSL_RESTRICT pressure = particles.pressure.data();
     real* MDSL_RESTRICT p_rho2 = particles.p_rho2.data();
+    real* MDSL_RESTRICT inv_rho = particles.inv_rho.data();
     real* MDSL_RESTRICT sound = particles.sound.data();
 
     // Per-particle terms, once per step. Wall particles never pull on the fluid: their density is
@@ -170,7 +171,8 @@ void compute_rates(const Grid& grid, Particles& particles) {
     for (std::int64_t i = 0; i < n; ++i) {
         const real r = kind[i] == fluid ? rho[i] : std::max(rho[i], rho0);
         pressure[i] = eos.pressure(r);
-        p_rho2[i] = pressure[i] / (r * r);
+        inv_rho[i] = real(1) / r;
+        p_rho2[i] = pressure[i] * inv_rho[i] * inv_rho[i];
         sound[i] = eos.sound_speed(r);
     }
 
@@ -188,7 +190,6 @@ void compute_rates(const Grid& grid, Particles& particles) {
         for (std::uint32_t i = begin; i < end; ++i) {
             const real xi = x[i], vxi = vx[i];
             const real yi = y[i], vyi = vy[i];
-            const real rhoi = rho[i];
             real drhoi = 0;
             if (kind[i] != fluid) {
                 // Wall particle: continuity only, drho_i/dt = sum_j m_j v_ij . grad_i W_ij.
@@ -209,6 +210,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
                 continue;
             }
             const real pri = p_rho2[i];
+            const real rhoi = rho[i];
             const real ci = sound[i];
             real axi = 0;
             real ayi = 0;
@@ -227,7 +229,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
 
                     // continuity
                     drhoi += mass * F * vdotr;
-                    if (kind[j] == fluid) drhoi += density_diffusion.rate(rhoi, rho[j], mass / rho[j], F, r2);
+                    if (kind[j] == fluid) drhoi += density_diffusion.rate(rhoi, rho[j], mass * inv_rho[j], F, r2);
 
                     // momentum: pressure gradient + artificial viscosity
                     real pair = pri + p_rho2[j];

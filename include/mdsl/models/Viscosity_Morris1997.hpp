@@ -6,6 +6,7 @@
 //
 // With grad_i W_ij = F(r) r_ij the dot product is F r^2, so the pair adds s * v_ij with
 // s = 2 mu m_j F r^2 / (rho_i rho_j (r^2 + eta^2)); F < 0 makes it damp relative motion.
+// The solver passes 1/rho, computed once per particle per step.
 #include "../config.hpp"
 
 namespace mdsl {
@@ -15,8 +16,8 @@ struct LaminarViscosityMorris1997 {
     real eta2;  // softening, 0.01 h^2
 
     // Factor s of v_ij for one pair (mass m_j, kernel factor F, distance^2 r2).
-    real factor(real mass_j, real F, real r2, real rho_i, real rho_j) const {
-        return real(2) * mu * mass_j * F * r2 / (rho_i * rho_j * (r2 + eta2));
+    real factor(real mass_j, real F, real r2, real inv_rho_i, real inv_rho_j) const {
+        return real(2) * mu * mass_j * F * r2 * inv_rho_i * inv_rho_j / (r2 + eta2);
     }
 };
 
