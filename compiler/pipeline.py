@@ -6,10 +6,10 @@ finds user errors raises `UserError` (through its `DiagnosticSink`) and the late
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, List, Tuple
+from typing import Callable, Tuple
 
 from . import check, codegen, ir, lower, parser, passes
-from .diagnostics import DiagnosticSink, Diagnostic
+from .diagnostics import Diagnostic, DiagnosticSink
 from .scene import Scene
 
 #: The IR passes, in the order they run; each is a pure function Program -> Program.
@@ -54,6 +54,3 @@ def compile_to_cpp(text: str, file: str) -> Tuple[str, Compiled]:
     compiled = compile_program(text, file)
     return codegen.render(compiled.program), compiled   # [Program] -> [C++ text]
 
-
-def stage_names() -> List[str]:
-    return ["parse", "check", "lower"] + [p.__name__ for p in PASSES] + ["render"]
