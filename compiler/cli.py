@@ -84,6 +84,14 @@ def _write_depfile(depfile: str, target: str, scene: str) -> None:
 
 def run(argv: Sequence[str]) -> int:
     args = make_parser().parse_args(list(argv))
+    try:
+        return _run(args)
+    except resources.InstallationError as e:
+        sys.stderr.write(f"mdslc: error: {e}\n")
+        return EXIT_USER
+
+
+def _run(args: argparse.Namespace) -> int:
     if args.print_include_dir:
         print(resources.include_dir())
         return EXIT_OK
