@@ -75,8 +75,8 @@ TEST_CASE("Molteni & Colagrossi (2009) diffusion approximates delta h c0 times t
 TEST_CASE("Monaghan (1992) artificial viscosity acts only on approaching pairs", "[models]") {
     const mdsl::ArtificialViscosityMonaghan1992 av{real(0.1), real(h), real(0.01 * h * h)};
     const real r2 = real(dx * dx);
-    CHECK(av.pi(real(+0.5 * dx), r2, real(40), real(1000)) == 0);          // receding
-    const real approaching = av.pi(real(-0.5 * dx), r2, real(40), real(1000));
+    CHECK(av.pi(av.mu(real(+0.5 * dx), r2), real(40), real(1000)) == 0);          // receding
+    const real approaching = av.pi(av.mu(real(-0.5 * dx), r2), real(40), real(1000));
     CHECK(approaching > 0);                                                 // a repulsive pressure
     // Pi = -alpha c mu / rho with mu = h v.r / (r^2 + eta^2).
     const double mu = h * (-0.5 * dx) / (dx * dx + 0.01 * h * h);

@@ -213,7 +213,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
                         const real rz = zi - z[j];
                         const real r2 = rx * rx + ry * ry + rz * rz;
                         if (r2 >= support2) continue;
-                        const real F = kernel.F(std::sqrt(r2));
+                        const real F = kernel.F(std::sqrt(r2));  // grad_i W_ij = F r_ij
                         drhoi += mass * F * ((vxi - vx[j]) * rx + (vyi - vy[j]) * ry + (vzi - vz[j]) * rz);
                     }
                 }
@@ -244,7 +244,8 @@ void compute_rates(const Grid& grid, Particles& particles) {
                     const real wy = vyi - vy[j];
                     const real wz = vzi - vz[j];
                     const real vdotr = wx * rx + wy * ry + wz * rz;
-                    approach_i = std::max(approach_i, std::abs(h * vdotr / (r2 + eta2)));
+                    const real mu_ij = h * vdotr / (r2 + eta2);  // Monaghan's mu_ij, for the CFL and Pi_ij
+                    approach_i = std::max(approach_i, std::abs(mu_ij));
 
                     // continuity
                     drhoi += mass * F * vdotr;
@@ -252,7 +253,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
 
                     // momentum: pressure gradient + artificial viscosity
                     real pair = pri + p_rho2[j];
-                    pair += artificial_viscosity.pi(vdotr, r2, real(0.5) * (ci + sound[j]), real(0.5) * (rhoi + rho[j]));
+                    pair += artificial_viscosity.pi(mu_ij, real(0.5) * (ci + sound[j]), real(0.5) * (rhoi + rho[j]));
                     const real scale = -mass * pair * F;
                     const real visc = laminar_viscosity.factor(mass, F, r2, inv_rhoi, inv_rho[j]);
                     axi += scale * rx + visc * wx;

@@ -199,7 +199,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
                         const real ry = yi - y[j];
                         const real r2 = rx * rx + ry * ry;
                         if (r2 >= support2) continue;
-                        const real F = kernel.F(std::sqrt(r2));
+                        const real F = kernel.F(std::sqrt(r2));  // grad_i W_ij = F r_ij
                         drhoi += mass * F * ((vxi - vx[j]) * rx + (vyi - vy[j]) * ry);
                     }
                 }
@@ -225,7 +225,8 @@ void compute_rates(const Grid& grid, Particles& particles) {
                     const real wx = vxi - vx[j];
                     const real wy = vyi - vy[j];
                     const real vdotr = wx * rx + wy * ry;
-                    approach_i = std::max(approach_i, std::abs(h * vdotr / (r2 + eta2)));
+                    const real mu_ij = h * vdotr / (r2 + eta2);  // Monaghan's mu_ij, for the CFL and Pi_ij
+                    approach_i = std::max(approach_i, std::abs(mu_ij));
 
                     // continuity
                     drhoi += mass * F * vdotr;
@@ -233,7 +234,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
 
                     // momentum: pressure gradient + artificial viscosity
                     real pair = pri + p_rho2[j];
-                    pair += artificial_viscosity.pi(vdotr, r2, real(0.5) * (ci + sound[j]), real(0.5) * (rhoi + rho[j]));
+                    pair += artificial_viscosity.pi(mu_ij, real(0.5) * (ci + sound[j]), real(0.5) * (rhoi + rho[j]));
                     const real scale = -mass * pair * F;
                     axi += scale * rx;
                     ayi += scale * ry;

@@ -15,12 +15,13 @@ struct ArtificialViscosityMonaghan1992 {
     real h;      // smoothing length
     real eta2;   // softening, 0.01 h^2
 
-    // mu_ij: the relative approach speed scaled by h/r, the quantity the CFL condition also needs.
+    // mu_ij: the relative approach speed scaled by h/r. The time-step condition needs it for
+    // every pair too, so the solver computes it once per pair and passes it to pi().
     real mu(real vdotr, real r2) const { return h * vdotr / (r2 + eta2); }
 
-    // Pi_ij for a pair with v_ij . r_ij = vdotr; zero for receding pairs.
-    real pi(real vdotr, real r2, real c_mean, real rho_mean) const {
-        return vdotr < real(0) ? -alpha * c_mean * mu(vdotr, r2) / rho_mean : real(0);
+    // Pi_ij for a pair with mu_ij = mu(v_ij . r_ij, r^2); zero for receding pairs (mu_ij >= 0).
+    real pi(real mu_ij, real c_mean, real rho_mean) const {
+        return mu_ij < real(0) ? -alpha * c_mean * mu_ij / rho_mean : real(0);
     }
 };
 
