@@ -39,11 +39,11 @@ using mdsl::real;
 
 // --- Constants folded from the scene -------------------------------------------------------------
 constexpr int dim = 2;  // number of axes given by the regions
-constexpr real h = 0.01625;  // \smoothing{0.01625} (line 26)
-constexpr real dx = 0.0125;  // \spacing{0.0125} (line 27)
+constexpr real h = 0.01625;  // \smoothing{0.01625} (line 27)
+constexpr real dx = 0.0125;  // \spacing{0.0125} (line 28)
 constexpr real support = 0.0325;  // kernel support radius 2h
 constexpr real mass = 0.15625000000000003;  // particle mass rho0*dx^2
-constexpr real rho0 = 1000.0;  // \density{1000} (line 25)
+constexpr real rho0 = 1000.0;  // \density{1000} (line 26)
 constexpr real c0 = 62.6418390534633;  // default: 10*sqrt(2*g*H_max), H_max = 2 m
 constexpr real tait_B = 560571.4285714285;  // Tait stiffness B = rho0*c0^2/7
 constexpr real eta2 = 2.6406250000000002e-06;  // 0.01 h^2, keeps 1/r^2 finite
@@ -53,10 +53,10 @@ constexpr real duplicate_tolerance = 0.00625;  // wall particles closer than dx/
 constexpr real fluid_top = 2.0;  // top of the fluid region: free surface at t = 0
 constexpr std::array<real, dim> domain_lo = {-0.07, -0.07};  // \domain or the scene's bounding box
 constexpr std::array<real, dim> domain_hi = {4.07, 6.07};  // \domain or the scene's bounding box
-constexpr real end_time = 1.0;  // \endtime{1} (line 37)
-constexpr real output_every = 0.02;  // \output{0.02} (line 38)
-constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 33)
-constexpr real alpha = 0.01;  // \parameter{alpha}{0.01} (line 34)
+constexpr real end_time = 1.0;  // \endtime{1} (line 39)
+constexpr real output_every = 0.02;  // \output{0.02} (line 40)
+constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 34)
+constexpr real alpha = 0.01;  // \parameter{alpha}{0.01} (line 35)
 constexpr real diffusion_coeff = 0.20358597692375574;  // 2*delta*h*c0 with delta = 0.1
 constexpr real support2 = support * support;
 
@@ -82,16 +82,16 @@ real initial_fluid_density(const Vec& p) {
 Particles make_particles() {
     Particles particles;
     mdsl::Points<dim> points;
-    // fluid region 'column': \fluid{water}{column} (line 24)
+    // fluid region 'column': \fluid{water}{column} (line 25)
     mdsl::fill_box<dim>(Vec(0.0, 0.0), Vec(1.0, 2.0), dx, points);
     for (const Vec& p : points) particles.add(p, mdsl::Kind::fluid, initial_fluid_density(p));
 
     points.clear();
-    // wall region 'floor': \boundary{floor} (line 29)
+    // wall region 'floor': \boundary{floor} (line 30)
     mdsl::wall_segment(Vec(-0.00625, -0.00625), Vec(4.00625, -0.00625), Vec(0.0, -1.0), dx, layers, points);
-    // wall region 'left_wall': \boundary{left_wall} (line 30)
+    // wall region 'left_wall': \boundary{left_wall} (line 31)
     mdsl::wall_segment(Vec(-0.00625, -0.00625), Vec(-0.00625, 4.00625), Vec(-1.0, 0.0), dx, layers, points);
-    // wall region 'right_wall': \boundary{right_wall} (line 31)
+    // wall region 'right_wall': \boundary{right_wall} (line 32)
     mdsl::wall_segment(Vec(4.00625, -0.00625), Vec(4.00625, 4.00625), Vec(1.0, 0.0), dx, layers, points);
     // Where walls meet or overlap, keep one particle per site.
     mdsl::remove_near_duplicates<dim>(points, duplicate_tolerance);
