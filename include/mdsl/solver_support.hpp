@@ -3,6 +3,7 @@
 // clock, the writers, the stability guard, the run record (stats JSON, banner, summary).
 // The physics is not here: it is in the generated file and in models/.
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -71,12 +72,64 @@ UnhealthyParticle find_unhealthy(const Particles<Dim>& ps, real rho0) {
     return worst;
 }
 
+namespace detail {
+
+// `every` as the decimal a user wrote: digits x 10^exponent, when its shortest form has at most
+// 15 significant digits (every decimal of 15 digits or fewer survives the trip through a double
+// and comes back as its shortest form, so that form is what was written). Values with 16 or 17
+// digits (1/3 from a scene expression) are no such decimal: `decimal` is false.
+struct DecimalForm {
+    bool decimal = false;
+    std::uint64_t digits = 0;
+    int exponent = 0;
+};
+
+inline DecimalForm decimal_form(double v) {
+    DecimalForm f;
+    if (!(v > 0) || !std::isfinite(v)) return f;
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific);  // d.ddde-XX
+    const char* p = buf;
+    int n = 0;
+    for (; p < res.ptr && *p != 'e'; ++p) {
+        if (*p == '.') continue;
+        f.digits = 10 * f.digits + std::uint64_t(*p - '0');
+        ++n;
+    }
+    int e = 0;
+    if (p < res.ptr) std::from_chars(p + 1 + (p[1] == '+'), res.ptr, e);
+    f.exponent = e - (n - 1);
+    f.decimal = n <= 15;
+    return f;
+}
+
+}  // namespace detail
+
 // When to write output: every `every` seconds of simulated time and at the end. Steps are clipped
 // so that they land exactly on the output times.
+//
+// The k-th output time is k x every as the schedule means it: with every = 0.1, the 7th is the
+// double nearest 0.7, not 7 x 0.1 = 0.7000000000000001 in binary. It is computed in decimal from
+// the decimal `every` was written as (detail::decimal_form) and rounded once; an `every` that is
+// no short decimal (1/3) uses k x every in binary (3 x (1/3) is exactly 1).
 class OutputClock {
 public:
     OutputClock(double every, double t_end)
-        : every_(every), t_end_(t_end), tol_(1e-9 * std::min(every, t_end)) { next_ = target(1); }
+        : every_(every), t_end_(t_end), tol_(1e-9 * std::min(every, t_end)), form_(detail::decimal_form(every)) {
+        next_ = time_of(1);
+    }
+
+    // The k-th output time (k = 0 is the start), never past the end time.
+    double time_of(std::uint64_t k) const {
+        double t = static_cast<double>(k) * every_;
+        if (form_.decimal && k <= std::numeric_limits<std::uint64_t>::max() / std::max<std::uint64_t>(form_.digits, 1)) {
+            char buf[64];
+            const int len = std::snprintf(buf, sizeof buf, "%llue%d",
+                                          static_cast<unsigned long long>(k * form_.digits), form_.exponent);
+            std::from_chars(buf, buf + len, t);  // correctly rounded: the double nearest k x every
+        }
+        return std::min(t, t_end_);
+    }
 
     bool done(double t) const { return t >= t_end_ - tol_; }
     // The step to take from t when the time-step control allows dt: never past the next output
@@ -96,13 +149,13 @@ public:
     bool output_due(double t) {
         if (t < next_ - tol_) return false;
         ++k_;
-        next_ = target(k_);
+        next_ = time_of(k_);
         return true;
     }
 
 private:
-    double target(std::uint64_t k) const { return std::min(static_cast<double>(k) * every_, t_end_); }
     double every_, t_end_, tol_, next_ = 0;
+    detail::DecimalForm form_;
     std::uint64_t k_ = 1;
 };
 
