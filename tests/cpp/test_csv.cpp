@@ -48,6 +48,38 @@ TEST_CASE("CsvWriter 2D: header, fluid rows sorted by id, extra fields", "[io][c
     CHECK(mdsl_test::read_text(path) == expected);
 }
 
+TEST_CASE("CsvWriter writes the time exactly, in its shortest form", "[io][csv]") {
+    mdsl_test::TempDir tmp("csv_time");
+    const std::string path = tmp.str("run.csv");
+    const std::vector<real> x{real(1)}, y{real(2)}, rho{real(1000)}, p{real(0)};
+    const std::vector<std::uint32_t> id{4};
+    const std::vector<std::uint8_t> kind{0};
+    mdsl::SnapshotData s;
+    s.n = 1;
+    s.dim = 2;
+    s.pos = {x.data(), y.data(), nullptr};
+    s.vel = {x.data(), y.data(), nullptr};
+    s.density = rho.data();
+    s.pressure = p.data();
+    s.id = id.data();
+    s.kind = kind.data();
+    {
+        mdsl::CsvWriter csv(path, 2, {});
+        // 0.7 as scheduled; 7 x 0.1 in binary (one ulp above) must stay distinguishable, and a time
+        // with more than 9 significant digits must not be cut to %.9g.
+        for (const double t : {0.7, 7 * 0.1, 0.123456789012345, 1e-7}) {
+            s.time = t;
+            csv.write(s);
+        }
+    }
+    CHECK(mdsl_test::read_text(path) ==
+          "t,id,x,y,rho\n"
+          "0.7,4,1,2,1000\n"
+          "0.7000000000000001,4,1,2,1000\n"
+          "0.123456789012345,4,1,2,1000\n"
+          "1e-07,4,1,2,1000\n");
+}
+
 TEST_CASE("CsvWriter 3D header and field order as given", "[io][csv]") {
     mdsl_test::TempDir tmp("csv3");
     const std::string path = tmp.str("run.csv");

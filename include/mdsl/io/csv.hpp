@@ -4,11 +4,14 @@
 // One header line, `t,id,x,y,rho` (2D) or `t,id,x,y,z,rho` (3D) followed by the requested extra
 // fields, then one block of rows per snapshot: fluid particles only, sorted by id so that blocks
 // line up row by row although the solver reorders particles every step. Numbers use %.9g, enough
-// to round-trip a float and to resolve double results far below SPH's discretisation error.
+// to round-trip a float and to resolve double results far below SPH's discretisation error; the
+// time is written in its shortest exact form (0.7, and 0.7000000000000001 only if it were that),
+// so that it reads back as the same double as the snapshot's time attribute.
 #pragma once
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -68,14 +71,16 @@ public:
         std::sort(rows_.begin(), rows_.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
 
         char buf[64];
+        const auto time_end = std::to_chars(buf, buf + sizeof buf, s.time);
+        const std::string time_text(buf, time_end.ptr);
         std::string line;
         auto num = [&](double v) {
             std::snprintf(buf, sizeof buf, ",%.9g", v);
             line += buf;
         };
         for (const std::size_t i : rows_) {
-            std::snprintf(buf, sizeof buf, "%.9g,%lu", s.time, static_cast<unsigned long>(s.id[i]));
-            line.assign(buf);
+            std::snprintf(buf, sizeof buf, ",%lu", static_cast<unsigned long>(s.id[i]));
+            line.assign(time_text).append(buf);
             for (int d = 0; d < dim_; ++d) num(double(s.pos[std::size_t(d)][i]));
             num(double(s.density[i]));
             for (const Field f : fields_) {
