@@ -1,22 +1,53 @@
-// Snapshot output: one HDF5 file per snapshot plus an XDMF index that ParaView (Xdmf3 reader)
-// opens as a time series.
+// Snapshot output: one HDF5 file per snapshot, and XDMF files that ParaView opens as a time series
+// of two blocks, the fluid and the walls.
 //
-// Each file holds /position and /velocity (n x 3, z = 0 in 2D, so every reader sees 3D points),
-// /density and /pressure (n), /id (uint32) and /kind (uint8), and root attributes time, step
-// and dim. Values are written as double whatever `mdsl::real` is, so post-processing never
-// depends on how the solver was built. The XDMF file is rewritten after every snapshot through a
-// temporary file and a rename, and each .h5 file is likewise renamed into place once complete,
-// so a viewer watching a running simulation never reads a half-written file.
+// HDF5, DIR/BASE_NNNNN.h5 (NNNNN = snapshot number, 0 at the start, 5 digits or more):
+//   attributes time (double, s), step (uint64), dim (int32) on the root group
+//   /fluid and /walls, one group per kind of particle (walls: every particle that is not fluid),
+//   each with its particles sorted by id:
+//     position, velocity   n x 3 double (z = 0 in 2D, so every reader sees 3D points)
+//     density, pressure    n double
+//     id                   n uint32, the stable particle id
+//     kind                 n uint8, 0 fluid, 1 wall
+//     connectivity         n uint32 = 0 .. n-1: one vertex cell per particle. XDMF readers need it:
+//                          without it the Xdmf3 readers ParaView opens by default make no cells,
+//                          and the Points and Surface views show nothing.
+//   Values are written as double whatever `mdsl::real` is, so post-processing never depends on
+//   how the solver was built. A group with no particles holds empty datasets.
+//
+// XDMF (XDMFReader, Xdmf3ReaderS and Xdmf3ReaderT all read it). Every XDMF file holds two time
+// series side by side, `fluid` and `walls`, so that ParaView shows two blocks that keep their
+// place (and a user's hiding or colouring) from one time to the next:
+//   DIR/BASE_NNNNN.xmf        snapshot N alone: per kind, a grid of one vertex cell per particle
+//   DIR/BASE_FFFFF-LLLLL.xmf  snapshots F..L, a complete group of 10, 100, 1000, ... of them,
+//                             XIncluding the ten groups (or snapshots) one level down
+//   DIR/BASE.xdmf             the whole run: XIncludes the fewest complete groups that cover it
+//                             (1234 snapshots: 0-999, 1000-1099, 1100-1199, 1200-1209, 1210-1219,
+//                             1220-1229, then 1230 .. 1233 one by one)
+// Every file is written under a temporary name and renamed into place, a group is written once,
+// when it is complete, and the index only refers to files already in place: a viewer or a kill
+// at any moment sees a whole series. The work per snapshot does not grow with the number of
+// snapshots before it (the index lists at most 9 entries per decimal digit of the count, per kind), where
+// one index listing every snapshot, rewritten after each, made the cost of a run quadratic.
+//
+// At the start the writer removes the files of an earlier run of the same BASE in DIR (the names
+// above, and their temporary `.tmp` names a killed run leaves behind), so that the folder holds
+// one series. Nothing else in DIR is touched.
 #pragma once
 
 #include <hdf5.h>
 
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -53,8 +84,10 @@ private:
     Closer closer_;
 };
 
-// The most useful lines of HDF5's error stack (outermost call and innermost cause), then clears
-// it. HDF5's own printing is switched off by SnapshotWriter, so this is the only report.
+// Why an HDF5 call failed, then clears HDF5's error stack. HDF5's own printing is switched off by
+// SnapshotWriter, so this is the only report. The operating system's reason (HDF5's file driver
+// records errno in its message: "errno = 28, error message = 'No space left on device'") comes
+// first, as a user can act on it; then the outermost and innermost HDF5 descriptions.
 inline std::string h5_error_text() {
     std::vector<std::string> lines;
     auto collect = [](unsigned, const H5E_error2_t* err, void* data) -> herr_t {
@@ -64,25 +97,24 @@ inline std::string h5_error_text() {
     };
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect, &lines);
     H5Eclear2(H5E_DEFAULT);
+    std::string reason;
+    for (const std::string& line : lines) {
+        const std::size_t at = line.find("errno = ");
+        if (at == std::string::npos) continue;
+        int code = 0;
+        const char* first = line.c_str() + at + 8;
+        if (std::from_chars(first, line.c_str() + line.size(), code).ec == std::errc() && code > 0) {
+            reason = std::strerror(code);
+            break;
+        }
+    }
+    // With the reason known, HDF5's outermost description says enough (its innermost one is the
+    // driver's long record of the failed call).
+    if (!reason.empty()) return ": " + reason + (lines.empty() ? "" : " (HDF5: " + lines.front() + ")");
     if (lines.empty()) return "";
     std::string text = " (HDF5: " + lines.front();
     if (lines.size() > 1 && lines.back() != lines.front()) text += "; " + lines.back();
     return text + ")";
-}
-
-inline std::string xml_escape(const std::string& s) {
-    std::string out;
-    for (const char c : s) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += c;
-        }
-    }
-    return out;
 }
 
 }  // namespace detail
@@ -91,6 +123,11 @@ class SnapshotWriter {
 public:
     SnapshotWriter(std::string dir, std::string basename) : dir_(std::move(dir)), basename_(std::move(basename)) {
         if (basename_.empty()) throw std::invalid_argument("SnapshotWriter: empty file basename");
+        // The basename goes into file names, XML text and XInclude URIs unescaped.
+        for (const char c : basename_)
+            if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+                throw std::invalid_argument("SnapshotWriter: the file basename '" + basename_ +
+                                            "' may only hold letters, digits, '_', '-' and '.'");
         std::error_code ec;
         std::filesystem::create_directories(dir_, ec);
         if (ec || !std::filesystem::is_directory(dir_))
@@ -99,19 +136,20 @@ public:
         xdmf_path_ = (std::filesystem::path(dir_) / (basename_ + ".xdmf")).string();
         // HDF5 prints its whole error stack to stderr by default; we report failures ourselves.
         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+        remove_earlier_run();
     }
 
-    // Writes dir/basename_NNNNN.h5 (NNNNN = number of snapshots written before) and rewrites the
-    // XDMF index; returns the .h5 path.
+    // Writes DIR/BASE_NNNNN.h5 (NNNNN = number of snapshots written before) and its XDMF piece,
+    // any group of pieces it completes, and the index; returns the .h5 path.
     std::string write(const SnapshotData& s) {
         validate(s);
-        char number[32];
-        std::snprintf(number, sizeof number, "_%05zu.h5", entries_.size());
-        const std::string file_name = basename_ + number;
-        const std::string path = (std::filesystem::path(dir_) / file_name).string();
+        const std::size_t k = count_;
+        const std::string h5_name = numbered(k) + ".h5";
+        const std::string path = in_dir(h5_name);
         const std::string tmp = path + ".tmp";
+        const Blocks blocks = sort_into_blocks(s);
         try {
-            write_h5(tmp, s);
+            write_h5(tmp, path, s, blocks);
         } catch (...) {
             std::error_code ignored;
             std::filesystem::remove(tmp, ignored);
@@ -120,20 +158,89 @@ public:
         std::error_code ec;
         std::filesystem::rename(tmp, path, ec);
         if (ec) throw std::runtime_error("cannot move snapshot into place as '" + path + "': " + ec.message());
-        entries_.push_back({file_name, s.time, s.n});
-        write_xdmf();
+
+        write_text(in_dir(numbered(k) + ".xmf"), snapshot_xml(h5_name, s.time, blocks));
+        // The groups this snapshot completes, smallest first: each includes ten complete ones.
+        for (std::size_t size = 10; (k + 1) % size == 0; size *= 10) {
+            const std::size_t first = k + 1 - size;
+            std::vector<std::string> parts;
+            for (std::size_t j = 0; j < 10; ++j) parts.push_back(piece_name(first + j * (size / 10), size / 10));
+            write_text(in_dir(piece_name(first, size)), series_xml(parts));
+            if (size > std::numeric_limits<std::size_t>::max() / 10) break;
+        }
+        write_text(xdmf_path_, series_xml(index_parts(k + 1)));
+        ++count_;  // only once the index lists it
         return path;
     }
 
     const std::string& xdmf_path() const { return xdmf_path_; }
-    std::size_t count() const { return entries_.size(); }
+    std::size_t count() const { return count_; }
+    // Bytes of XDMF text written so far (pieces, groups, index): what the cost of the index is made of.
+    std::uintmax_t xml_bytes_written() const { return xml_bytes_; }
 
 private:
-    struct Entry {
-        std::string file;  // relative to dir_, so the output folder can be moved
-        double time;
-        std::size_t n;
+    // Particles of one kind: rows [begin, end) of order_, sorted by id.
+    struct Block {
+        const char* name;
+        std::size_t begin, end;
+        std::size_t size() const { return end - begin; }
     };
+    using Blocks = std::array<Block, 2>;
+
+    std::string in_dir(const std::string& name) const { return (std::filesystem::path(dir_) / name).string(); }
+
+    std::string numbered(std::size_t k) const {
+        char number[32];
+        std::snprintf(number, sizeof number, "_%05zu", k);
+        return basename_ + number;
+    }
+
+    // The XDMF file of snapshots first .. first + size - 1 (size 1: one snapshot).
+    std::string piece_name(std::size_t first, std::size_t size) const {
+        if (size == 1) return numbered(first) + ".xmf";
+        char range[48];
+        std::snprintf(range, sizeof range, "-%05zu.xmf", first + size - 1);
+        return numbered(first) + range;
+    }
+
+    // Is `name` a file this writer makes for `basename_` (or its temporary name)?
+    bool ours(std::string name) const {
+        const std::string tmp = ".tmp";
+        if (name.size() > tmp.size() && name.compare(name.size() - tmp.size(), tmp.size(), tmp) == 0)
+            name.resize(name.size() - tmp.size());
+        if (name == basename_ + ".xdmf") return true;
+        if (name.rfind(basename_ + "_", 0) != 0) return false;
+        std::string rest = name.substr(basename_.size() + 1);
+        std::string ext;
+        if (rest.size() > 3 && rest.compare(rest.size() - 3, 3, ".h5") == 0) ext = ".h5";
+        if (rest.size() > 4 && rest.compare(rest.size() - 4, 4, ".xmf") == 0) ext = ".xmf";
+        if (ext.empty()) return false;
+        rest.resize(rest.size() - ext.size());
+        auto number = [](const std::string& t) {
+            return t.size() >= 5 && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
+        };
+        const std::size_t dash = rest.find('-');
+        if (dash == std::string::npos) return number(rest);
+        return ext == ".xmf" && number(rest.substr(0, dash)) && number(rest.substr(dash + 1));
+    }
+
+    void remove_earlier_run() const {
+        std::vector<std::filesystem::path> found;
+        std::error_code ec;
+        for (std::filesystem::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+            const std::string name = it->path().filename().string();
+            if (ours(name) && !it->is_directory()) found.push_back(it->path());
+        }
+        if (ec) throw std::runtime_error("cannot list output directory '" + dir_ + "': " + ec.message());
+        // The index first, so that no index ever refers to a file already gone.
+        std::stable_partition(found.begin(), found.end(),
+                              [&](const std::filesystem::path& p) { return p.filename() == basename_ + ".xdmf"; });
+        for (const auto& p : found) {
+            std::filesystem::remove(p, ec);
+            if (ec)
+                throw std::runtime_error("cannot remove '" + p.string() + "' of an earlier run: " + ec.message());
+        }
+    }
 
     static void validate(const SnapshotData& s) {
         if (s.dim < 1 || s.dim > 3)
@@ -147,15 +254,30 @@ private:
             throw std::invalid_argument("SnapshotWriter: missing density, pressure, id or kind array");
     }
 
-    void fail(const std::string& what, const std::string& path) const {
+    // order_ = the particle rows, fluid first, each kind sorted by id (the solver reorders
+    // particles every step; sorted, row i of a block is the same particle from one snapshot to
+    // the next as long as none leaves).
+    Blocks sort_into_blocks(const SnapshotData& s) {
+        order_.resize(s.n);
+        std::iota(order_.begin(), order_.end(), std::size_t(0));
+        auto is_wall = [&](std::size_t i) { return s.kind[i] != SnapshotData::fluid; };
+        std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+            return std::make_pair(is_wall(a), s.id[a]) < std::make_pair(is_wall(b), s.id[b]);
+        });
+        const std::size_t n_fluid =
+            std::size_t(std::find_if(order_.begin(), order_.end(), is_wall) - order_.begin());
+        return {Block{"fluid", 0, n_fluid}, Block{"walls", n_fluid, s.n}};
+    }
+
+    [[noreturn]] void fail(const std::string& what, const std::string& path) const {
         throw std::runtime_error("cannot write snapshot '" + path + "': " + what + detail::h5_error_text());
     }
 
-    void write_dataset(hid_t file, const char* name, int rank, const hsize_t* dims, hid_t file_type,
+    void write_dataset(hid_t group, const char* name, int rank, const hsize_t* dims, hid_t file_type,
                        hid_t mem_type, const void* data, const std::string& path) const {
         detail::H5Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
         if (!space.ok()) fail(std::string("cannot create dataspace for ") + name, path);
-        detail::H5Handle set(H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        detail::H5Handle set(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                              H5Dclose);
         if (!set.ok()) fail(std::string("cannot create dataset ") + name, path);
         // Zero particles: an empty dataset, nothing to transfer.
@@ -173,46 +295,53 @@ private:
             fail(std::string("cannot write attribute ") + name, path);
     }
 
-    // n x 3 doubles, point-major, with the components past dim set to 0.
-    const double* interleave(const std::array<const real*, 3>& comp, const SnapshotData& s) {
-        xyz_.assign(3 * s.n, 0.0);
+    // The block's rows of a vector field as m x 3 doubles, point-major, components past dim = 0.
+    const double* gather_xyz(const std::array<const real*, 3>& comp, const SnapshotData& s, const Block& b) {
+        xyz_.assign(3 * b.size(), 0.0);
         for (int d = 0; d < s.dim; ++d) {
             const real* src = comp[std::size_t(d)];
-            for (std::size_t i = 0; i < s.n; ++i) xyz_[3 * i + std::size_t(d)] = double(src[i]);
+            for (std::size_t j = 0; j < b.size(); ++j) xyz_[3 * j + std::size_t(d)] = double(src[order_[b.begin + j]]);
         }
         return xyz_.data();
     }
 
-    // A template so that the branch not taken is discarded (real = double copies nothing).
-    template <class T>
-    const double* as_double(const T* src, std::size_t n) {
-        if constexpr (std::is_same_v<T, double>) {
-            return src;
-        } else {
-            scalar_.resize(n);
-            for (std::size_t i = 0; i < n; ++i) scalar_[i] = double(src[i]);
-            return scalar_.data();
-        }
+    template <class T, class Out>
+    const Out* gather(const T* src, const Block& b, std::vector<Out>& out) const {
+        out.resize(b.size());
+        for (std::size_t j = 0; j < b.size(); ++j) out[j] = static_cast<Out>(src[order_[b.begin + j]]);
+        return out.data();
     }
 
-    void write_h5(const std::string& path, const SnapshotData& s) {
-        detail::H5Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+    void write_block(hid_t file, const SnapshotData& s, const Block& b, const std::string& path) {
+        detail::H5Handle group(H5Gcreate2(file, b.name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+        if (!group.ok()) fail(std::string("cannot create group ") + b.name, path);
+        const hid_t g = group.get();
+        const hsize_t vec_dims[2] = {hsize_t(b.size()), 3};
+        const hsize_t dims[1] = {hsize_t(b.size())};
+        write_dataset(g, "position", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather_xyz(s.pos, s, b), path);
+        write_dataset(g, "velocity", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather_xyz(s.vel, s, b), path);
+        write_dataset(g, "density", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather(s.density, b, scalar_), path);
+        write_dataset(g, "pressure", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather(s.pressure, b, scalar_), path);
+        write_dataset(g, "id", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, gather(s.id, b, index_), path);
+        write_dataset(g, "kind", 1, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, gather(s.kind, b, kind_), path);
+        index_.resize(b.size());
+        std::iota(index_.begin(), index_.end(), std::uint32_t(0));
+        write_dataset(g, "connectivity", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, index_.data(), path);
+        if (!group.release()) fail(std::string("cannot close group ") + b.name, path);
+    }
+
+    // Writes the snapshot to `tmp`; errors name `path`, the file the user will look for.
+    void write_h5(const std::string& tmp, const std::string& path, const SnapshotData& s, const Blocks& blocks) {
+        detail::H5Handle file(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
         if (!file.ok()) fail("cannot create file", path);
-        const hsize_t vec_dims[2] = {hsize_t(s.n), 3};
-        const hsize_t dims[1] = {hsize_t(s.n)};
         const hid_t f = file.get();
-        write_dataset(f, "position", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, interleave(s.pos, s), path);
-        write_dataset(f, "velocity", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, interleave(s.vel, s), path);
-        write_dataset(f, "density", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, as_double(s.density, s.n), path);
-        write_dataset(f, "pressure", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, as_double(s.pressure, s.n), path);
-        write_dataset(f, "id", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, s.id, path);
-        write_dataset(f, "kind", 1, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, s.kind, path);
         const double time = s.time;
         const std::uint64_t step = s.step;
         const std::int32_t dim = s.dim;
         write_attribute(f, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, time, path);
         write_attribute(f, "step", H5T_STD_U64LE, H5T_NATIVE_UINT64, step, path);
         write_attribute(f, "dim", H5T_STD_I32LE, H5T_NATIVE_INT32, dim, path);
+        for (const Block& b : blocks) write_block(f, s, b, path);
         if (!file.release()) fail("cannot close (flush) file", path);
     }
 
@@ -223,58 +352,123 @@ private:
         return std::string(buf, res.ptr);
     }
 
-    void write_xdmf() const {
-        std::ostringstream x;
-        const std::string base = detail::xml_escape(basename_);
-        x << "<?xml version=\"1.0\" ?>\n"
-          << "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
-          << "  <Domain>\n"
-          << "    <Grid Name=\"" << base << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-        for (std::size_t k = 0; k < entries_.size(); ++k) {
-            const Entry& e = entries_[k];
-            const std::string file = detail::xml_escape(e.file);
+    static constexpr std::array<const char*, 2> kinds{"fluid", "walls"};  // the order of the Blocks
+
+    static std::string document(const std::string& collections) {
+        return "<?xml version=\"1.0\" ?>\n"
+               "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
+               "  <Domain>\n" +
+               collections + "  </Domain>\n</Xdmf>\n";
+    }
+
+    // One time series per kind of particle, side by side in the domain. As separate series (not
+    // one series of fluid-and-walls snapshots) each kind is one block with the same name at every
+    // time, so that ParaView keeps a hidden or recoloured block so when the time changes.
+    static std::string collection(const char* kind, const std::string& entries) {
+        return std::string("    <Grid Name=\"") + kind + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" +
+               entries + "    </Grid>\n";
+    }
+
+    // The series of the XDMF files `parts` (snapshots or groups), in order, through XIncludes.
+    // Both Xdmf3 (which resolves XIncludes itself, and only with an xpointer, and fails on one
+    // that selects nothing) and libxml2 (for the legacy XDMFReader) read this form: the xpointer
+    // takes the children of a kind's series in the included file, which are the includes of a
+    // group as they are (Xdmf3 follows them in turn) or one snapshot's grid.
+    static std::string series_xml(const std::vector<std::string>& parts) {
+        std::string collections;
+        for (const char* kind : kinds) {
+            std::string entries;
+            for (const std::string& file : parts)
+                entries += "      <xi:include href=\"" + file + "\" xpointer=\"xpointer(/Xdmf/Domain/Grid[@Name='" +
+                           kind + "']/*)\"/>\n";
+            collections += collection(kind, entries);
+        }
+        return document(collections);
+    }
+
+    // One snapshot: per kind, a grid of vertex cells with the time, or, with no particles of that
+    // kind, an empty collection with the time (XDMFReader rejects a grid of no elements; Xdmf3
+    // rejects an include that selects nothing).
+    static std::string snapshot_xml(const std::string& h5, double time, const Blocks& blocks) {
+        const std::string time_xml = "          <Time Value=\"" + shortest(time) + "\"/>\n";
+        std::string collections;
+        for (const Block& b : blocks) {
+            std::string x;
+            if (b.size() == 0) {
+                x = std::string("        <Grid Name=\"") + b.name +
+                    "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n" + time_xml + "        </Grid>\n";
+                collections += collection(b.name, x);
+                continue;
+            }
+            const std::string n = std::to_string(b.size());
+            const std::string at = h5 + ":/" + b.name + "/";
             auto item = [&](const char* set, const char* number_type, int precision, bool vector) {
-                x << "          <DataItem Dimensions=\"" << e.n << (vector ? " 3" : "") << "\" NumberType=\""
-                  << number_type << "\" Precision=\"" << precision << "\" Format=\"HDF\">" << file << ":/" << set
-                  << "</DataItem>\n";
+                return "<DataItem Dimensions=\"" + n + (vector ? " 3" : "") + "\" NumberType=\"" + number_type +
+                       "\" Precision=\"" + std::to_string(precision) + "\" Format=\"HDF\">" + at + set +
+                       "</DataItem>\n";
             };
             auto attribute = [&](const char* name, const char* type, const char* number_type, int precision) {
-                const bool vector = std::string(type) == "Vector";
-                x << "        <Attribute Name=\"" << name << "\" AttributeType=\"" << type << "\" Center=\"Node\">\n";
-                item(name, number_type, precision, vector);
-                x << "        </Attribute>\n";
+                return "          <Attribute Name=\"" + std::string(name) + "\" AttributeType=\"" + type +
+                       "\" Center=\"Node\">\n            " +
+                       item(name, number_type, precision, std::string(type) == "Vector") + "          </Attribute>\n";
             };
-            x << "      <Grid Name=\"" << base << "_" << k << "\" GridType=\"Uniform\">\n"
-              << "        <Time Value=\"" << shortest(e.time) << "\"/>\n"
-              << "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << e.n
-              << "\" NodesPerElement=\"1\"/>\n"
-              << "        <Geometry GeometryType=\"XYZ\">\n";
-            item("position", "Float", 8, true);
-            x << "        </Geometry>\n";
-            attribute("velocity", "Vector", "Float", 8);
-            attribute("density", "Scalar", "Float", 8);
-            attribute("pressure", "Scalar", "Float", 8);
-            attribute("id", "Scalar", "UInt", 4);
-            attribute("kind", "Scalar", "UChar", 1);
-            x << "      </Grid>\n";
+            x = "        <Grid Name=\"" + std::string(b.name) + "\" GridType=\"Uniform\">\n" + time_xml +
+                "          <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + n +
+                "\" NodesPerElement=\"1\">\n            " + item("connectivity", "UInt", 4, false) +
+                "          </Topology>\n"
+                "          <Geometry GeometryType=\"XYZ\">\n            " + item("position", "Float", 8, true) +
+                "          </Geometry>\n" +
+                attribute("velocity", "Vector", "Float", 8) + attribute("density", "Scalar", "Float", 8) +
+                attribute("pressure", "Scalar", "Float", 8) + attribute("id", "Scalar", "UInt", 4) +
+                attribute("kind", "Scalar", "UChar", 1) + "        </Grid>\n";
+            collections += collection(b.name, x);
         }
-        x << "    </Grid>\n  </Domain>\n</Xdmf>\n";
+        return document(collections);
+    }
 
-        const std::string tmp = xdmf_path_ + ".tmp";
-        {
-            std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-            out << x.str();
-            out.close();
-            if (!out) throw std::runtime_error("cannot write XDMF index '" + tmp + "'");
+    // What the index of `count` snapshots includes: the largest complete groups first, then the
+    // rest by tens.
+    std::vector<std::string> index_parts(std::size_t count) const {
+        std::size_t size = 1;
+        while (size <= count / 10) size *= 10;
+        std::vector<std::string> parts;
+        std::size_t first = 0;
+        for (; size >= 1; size /= 10) {
+            for (; first + size <= count; first += size) parts.push_back(piece_name(first, size));
+            if (size == 1) break;
         }
+        return parts;
+    }
+
+    // Writes `text` to path.tmp and renames it onto path; errors name the operating system's reason.
+    void write_text(const std::string& path, const std::string& text) {
+        const std::string tmp = path + ".tmp";
+        auto fail_io = [&](const char* what, int err) {
+            std::error_code ignored;
+            std::filesystem::remove(tmp, ignored);
+            throw std::runtime_error(std::string("cannot ") + what + " XDMF file '" + path + "': " + std::strerror(err));
+        };
+        std::FILE* out = std::fopen(tmp.c_str(), "wb");
+        if (!out) fail_io("create", errno);
+        errno = 0;
+        const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size() && std::fflush(out) == 0;
+        const int write_err = errno;
+        const bool closed = std::fclose(out) == 0;
+        if (!written) fail_io("write", write_err ? write_err : EIO);
+        if (!closed) fail_io("close (flush)", errno ? errno : EIO);
         std::error_code ec;
-        std::filesystem::rename(tmp, xdmf_path_, ec);
-        if (ec) throw std::runtime_error("cannot move XDMF index into place as '" + xdmf_path_ + "': " + ec.message());
+        std::filesystem::rename(tmp, path, ec);
+        if (ec) throw std::runtime_error("cannot move XDMF file into place as '" + path + "': " + ec.message());
+        xml_bytes_ += text.size();
     }
 
     std::string dir_, basename_, xdmf_path_;
-    std::vector<Entry> entries_;
-    std::vector<double> xyz_, scalar_;  // conversion buffers, reused between snapshots
+    std::size_t count_ = 0;
+    std::uintmax_t xml_bytes_ = 0;
+    std::vector<std::size_t> order_;                // particle rows, fluid first, each kind by id
+    std::vector<double> xyz_, scalar_;              // conversion buffers, reused between snapshots
+    std::vector<std::uint32_t> index_;
+    std::vector<std::uint8_t> kind_;
 };
 
 }  // namespace mdsl
