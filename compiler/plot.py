@@ -3,7 +3,8 @@
     mdsl-plot dam_break_out/ -o dam_break.png              # the last snapshot, coloured by speed
     mdsl-plot dam_break_out/ --time 0.5 --color pressure   # the snapshot nearest t = 0.5 s
 
-Needs numpy, h5py and matplotlib (`pip install mdsl[plot]`).
+The fluid is coloured, the walls are drawn in grey, so that wall pressures do not set the colour
+scale. Needs numpy, h5py and matplotlib (`pip install mdsl[plot]`).
 """
 from __future__ import annotations
 
@@ -13,25 +14,50 @@ import sys
 from pathlib import Path
 from typing import List, Optional, Tuple
 
+# BASE_NNNNN.h5, NNNNN the snapshot number (5 digits or more), as the solver writes them.
+_SNAPSHOT = re.compile(r"^(?P<base>.+)_(?P<number>\d{5,})\.h5$")
+FIELDS = ("position", "velocity", "density", "pressure", "id", "kind")
+KINDS = ("fluid", "walls")
+
+
+class PlotError(Exception):
+    """A problem with the user's input, reported as `mdsl-plot: error: ...`."""
+
 
 def snapshot_files(path: Path) -> List[Path]:
-    """The snapshot files of an output folder (or of the folder of an .xdmf file), in order."""
-    folder = path.parent if path.suffix in (".xdmf", ".h5") else path
+    """The snapshot files of an output folder, of an .xdmf index (that run's only) or one .h5
+    file, in order. A folder that holds the runs of several scenes needs the .xdmf to choose."""
     if path.suffix == ".h5":
         return [path]
-    files = sorted(folder.glob("*_[0-9][0-9][0-9][0-9][0-9].h5"),
-                   key=lambda p: int(re.search(r"_(\d+)\.h5$", p.name).group(1)))
-    return files
+    folder, base = (path.parent, path.stem) if path.suffix == ".xdmf" else (path, None)
+    found = []
+    for p in folder.glob("*.h5"):
+        m = _SNAPSHOT.match(p.name)
+        if m and (base is None or m["base"] == base):
+            found.append((m["base"], int(m["number"]), p))
+    bases = sorted({b for b, _, _ in found})
+    if len(bases) > 1:
+        raise PlotError(f"'{folder}' holds the snapshots of several runs ({', '.join(bases)}); "
+                        f"give the .xdmf file of the one to draw")
+    return [p for _, _, p in sorted(found)]
 
 
-def read_snapshot(file: Path):
+def read_snapshot(file: Path) -> dict:
+    """One snapshot, the fluid's particles first, then the walls' (as the file holds them)."""
     import h5py
     import numpy as np
-    with h5py.File(file, "r") as f:
-        data = {name: np.asarray(f[name]) for name in ("position", "velocity", "density", "pressure",
-                                                         "id", "kind")}
+    try:
+        f = h5py.File(file, "r")
+    except OSError as e:
+        raise PlotError(f"cannot read '{file}' as HDF5: {e}") from None
+    with f:
+        if not all(k in f for k in KINDS):
+            raise PlotError(f"'{file}' has no /fluid and /walls groups: it is not an mdsl snapshot, or "
+                            f"one written by an older mdsl (rerun the solver)")
+        data = {name: np.concatenate([np.asarray(f[k][name]) for k in KINDS]) for name in FIELDS}
         data["time"] = float(f.attrs["time"])
         data["dim"] = int(f.attrs["dim"])
+        data["n_fluid"] = int(f["fluid"]["id"].shape[0])
     return data
 
 
@@ -84,11 +110,14 @@ def main(argv: Optional[List[str]] = None) -> int:
         sys.stderr.write(f"mdsl-plot: error: {e.name} is missing; install it with "
                          f"'pip install mdsl[plot]'\n")
         return 1
-    files = snapshot_files(Path(args.path))
-    if not files:
-        sys.stderr.write(f"mdsl-plot: error: no snapshots (*_NNNNN.h5) found at '{args.path}'\n")
+    try:
+        files = snapshot_files(Path(args.path))
+        if not files:
+            raise PlotError(f"no snapshots (*_NNNNN.h5) found at '{args.path}'")
+        file, data = pick(files, args.time)
+    except PlotError as e:
+        sys.stderr.write(f"mdsl-plot: error: {e}\n")
         return 1
-    file, data = pick(files, args.time)
     png = Path(args.output) if args.output else file.with_suffix(".png")
     draw(data, png, args.color, file.stem.rsplit("_", 1)[0])
     print(png)

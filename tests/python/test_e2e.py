@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from pathlib import Path
 
 import h5py
@@ -86,19 +87,98 @@ def test_seed_front_moves_outward_no_faster_than_ritter(seed_run):
     assert advance >= 3 * (0.02 / 1.3)
 
 
+def xdmf_steps(folder: Path, file: str, kind: str = "fluid"):
+    """The snapshot pieces an XDMF file of the solver stands for, following its XIncludes."""
+    text = (folder / file).read_text()
+    refs = re.findall(r'<xi:include href="([^"]+)" xpointer="xpointer\(/Xdmf/Domain/Grid\[@Name=\'%s\'\]/\*\)"/>'
+                      % kind, text)
+    if not refs:
+        return [file]
+    return [step for ref in refs for step in xdmf_steps(folder, ref, kind)]
+
+
 def test_seed_snapshots_readable(seed_run):
     tmp, stats, _ = seed_run
-    xdmf = (tmp / "out" / "dam_break.xdmf").read_text()
-    files = sorted((tmp / "out").glob("dam_break_*.h5"))
+    out = tmp / "out"
+    files = sorted(out.glob("dam_break_*.h5"))
     assert len(files) == 3 == stats["outputs"]  # t = 0, 0.05, 0.1
+    pieces = [f.with_suffix(".xmf").name for f in files]
+    assert xdmf_steps(out, "dam_break.xdmf", "fluid") == pieces
+    assert xdmf_steps(out, "dam_break.xdmf", "walls") == pieces
+    for f, t in zip(files, (0.0, 0.05, 0.1)):
+        with h5py.File(f) as h:
+            assert h.attrs["time"] == t and h.attrs["dim"] == 2
+            fluid, walls = h["fluid"], h["walls"]
+            # Each kind in its own group, in id order, with one vertex cell per particle.
+            for g, kind in ((fluid, 0), (walls, 1)):
+                n = g["id"].shape[0]
+                assert np.all(g["kind"][:] == kind)
+                assert np.all(np.diff(g["id"][:].astype(np.int64)) > 0)
+                assert np.array_equal(g["connectivity"][:], np.arange(n))
+                assert g["position"].shape == (n, 3) and g["velocity"].shape == (n, 3)
+                assert g["density"].shape == (n,) and g["pressure"].shape == (n,)
+                assert np.all(g["position"][:, 2] == 0)  # 2D scene
+            assert walls["id"].shape[0] == stats["n_boundary"]
+            assert fluid["id"].shape[0] + walls["id"].shape[0] == (
+                stats["n_fluid"] + stats["n_boundary"] - stats["n_removed"])
+            # Walls do not move; the fluid does, from rest.
+            assert np.all(walls["velocity"][:] == 0)
+            if t > 0:
+                assert np.abs(fluid["velocity"][:]).max() > 0
+
+
+def test_output_times_are_the_scheduled_ones(build_solver, tmp_path):
+    """every = 0.003: the 3rd output is at 0.009, not 3 x 0.003 = 0.009000000000000001, in the
+    .h5 attribute, the XDMF and the CSV alike, and the simulation clock lands on it."""
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    solver.run_with_stats(tmp_path, "--t-end", "0.012", "--every", "0.003", "--out", "out",
+                          "--csv", "run.csv")
+    meant = [0.0, 0.003, 0.006, 0.009, 0.012]
+    assert 3 * 0.003 != 0.009  # the check below would not see the old noise otherwise
+    files = sorted((tmp_path / "out").glob("dam_break_*.h5"))
+    times = []
     for f in files:
-        assert f.name in xdmf
-    with h5py.File(files[-1]) as h:
-        assert h.attrs["time"] == pytest.approx(0.1)
-        n = h["position"].shape[0]
-        assert n == stats["n_fluid"] + stats["n_boundary"] - stats["n_removed"]
-        assert h["velocity"].shape == (n, 3) and h["density"].shape == (n,)
-        assert np.all(h["position"][:, 2] == 0)  # 2D scene
+        with h5py.File(f) as h:
+            times.append(float(h.attrs["time"]))
+    assert times == meant
+    xml_times = re.findall(r'<Time Value="([^"]+)"/>', "".join(
+        (tmp_path / "out" / p).read_text() for p in xdmf_steps(tmp_path / "out", "dam_break.xdmf")))
+    assert [float(t) for t in xml_times] == [t for t in meant for _ in ("fluid", "walls")]
+    with open(tmp_path / "run.csv") as f:
+        csv_times = sorted({float(row["t"]) for row in csv.DictReader(f)})
+    assert csv_times == meant
+
+
+def test_a_new_run_clears_the_leftovers_of_earlier_ones(build_solver, tmp_path):
+    """A run killed while writing leaves *.tmp files, and a longer earlier run more snapshots:
+    the next run into the same folder removes them (our file names only) and indexes its own."""
+    out = tmp_path / "out"
+    out.mkdir()
+    leftovers = ["dam_break_00002.h5.tmp", "dam_break.xdmf.tmp", "dam_break_00007.xmf.tmp",
+                 "dam_break_00040.h5", "dam_break_00040.xmf", "dam_break_00030-00039.xmf"]
+    kept = ["notes.txt", "other_00001.h5.tmp", "dam_break_00001.h5.orig"]
+    for name in leftovers + kept:
+        (out / name).write_text("x")
+    solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
+    solver.run_with_stats(tmp_path, "--t-end", "0.004", "--every", "0.002", "--out", "out")
+    for name in leftovers:
+        assert not (out / name).exists(), name
+    for name in kept:
+        assert (out / name).read_text() == "x", name
+    assert xdmf_steps(out, "dam_break.xdmf") == [f"dam_break_{k:05d}.xmf" for k in range(3)]
+    assert sorted(p.name for p in out.glob("dam_break_*.h5")) == [f"dam_break_{k:05d}.h5" for k in range(3)]
+
+
+def test_mdsl_plot_draws_the_solver_output(seed_run, capsys):
+    from mdsl import plot
+    tmp, stats, _ = seed_run
+    png = tmp / "last.png"
+    assert plot.main([str(tmp / "out"), "-o", str(png), "--color", "pressure"]) == 0
+    assert png.stat().st_size > 10_000
+    data = plot.read_snapshot(sorted((tmp / "out").glob("dam_break_*.h5"))[-1])
+    assert data["time"] == 0.1
+    assert data["n_fluid"] == stats["n_fluid"] - stats["n_removed"]
+    assert int((data["kind"] == 0).sum()) == data["n_fluid"]
 
 
 def test_seed_water_falls_off_the_open_floor(build_solver, tmp_path):
@@ -170,7 +250,7 @@ def test_3d_column_collapses(build_solver, tmp_path):
     assert end["y"].max() > start["y"].max() + 0.02   # ... and y
     assert end["z"].min() > -0.01                      # and the floor holds it
     with h5py.File(sorted((tmp_path / "out").glob("*.h5"))[-1]) as h:
-        assert np.any(h["position"][:, 2] != 0)
+        assert np.any(h["fluid/position"][:, 2] != 0)
 
 
 # --- the guard ------------------------------------------------------------------------------------
@@ -188,8 +268,8 @@ def test_unstable_run_stops_with_a_message_and_keeps_output(build_solver, tmp_pa
     files = sorted((tmp_path / "out").glob("unstable_*.h5"))
     assert files, "no snapshot kept"
     with h5py.File(files[-1]) as h:
-        assert np.all(np.isfinite(h["density"][:]))
-    assert all(f.name in (tmp_path / "out" / "unstable.xdmf").read_text() for f in files)
+        assert np.all(np.isfinite(h["fluid/density"][:]))
+    assert xdmf_steps(tmp_path / "out", "unstable.xdmf") == [f.with_suffix(".xmf").name for f in files]
 
 
 # --- the solver's command line --------------------------------------------------------------------
