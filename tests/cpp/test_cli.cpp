@@ -98,6 +98,7 @@ TEST_CASE("CLI --help prints everything and asks the caller to exit", "[cli]") {
     for (const char* s : {"Usage: ./dam_break", "dam_break", "examples/dam_break.mdsl", "--t-end", "--every", "--out",
                           "--csv ", "--csv-fields", "--threads", "--stats", "--quiet", "--help", "default: 2)",
                           "default: 0.02)", "default: out/dam_break)", "ParaView", "XDMF", ".h5", "t,id,x,y,rho",
-                          "vx, vy, p, speed, kind", "Exit status", "0 ", "1 ", "3 "})
+                          "vx, vy, p, speed, kind", "Exit status", "0 ", "1 ", "3 ", "/fluid", "/walls",
+                          "connectivity", "'XDMF Reader'", "'Xdmf3ReaderT'", "dam_break_NNNNN.xmf"})
         CHECK_THAT(help, Catch::Contains(s));
 }
