@@ -7,9 +7,14 @@ PY          := $(VENV)/bin/python
 BUILD       := build
 DEMO        := demo
 APT_PACKAGES := g++ make cmake pkg-config libhdf5-dev libeigen3-dev catch2 python3 python3-venv
+# ParaView for the test with the real client (tests/python/test_paraview.py; skipped where these
+# are missing): pvpython, and an X server for it to render into. --no-install-recommends leaves
+# out two things they need: xvfb-run calls xauth, and pvpython starts Open MPI, whose singleton
+# start runs orted (openmpi-bin, through mpi-default-bin).
+PARAVIEW_PACKAGES := paraview python3-paraview xvfb xauth mpi-default-bin
 JOBS        ?= 2
 
-.PHONY: demo test setup system-packages python-env cpp-tests py-tests clean
+.PHONY: demo test setup system-packages paraview-packages python-env cpp-tests py-tests clean
 
 demo: setup
 	@mkdir -p $(DEMO)
@@ -35,15 +40,34 @@ py-tests: setup
 
 setup: system-packages python-env
 
-# Installs only the Debian packages that are missing (as root, or through sudo when available).
-system-packages:
-	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+# Installs only the Debian packages of $(1) that are missing (as root, or through sudo when
+# available). apt's own output, dozens of lines even with -qq, goes to a log that is shown only
+# when apt fails.
+define apt_install
+	@missing=""; for p in $(1); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
 	if [ -n "$$missing" ]; then \
 	  echo "installing system packages:$$missing"; \
 	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
-	  $$SUDO apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $$missing; \
+	  log=$$(mktemp); start=$$(date +%s); \
+	  if { $$SUDO apt-get update -qq && \
+	       $$SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+	         -o Dpkg::Use-Pty=0 $$missing; } >$$log 2>&1; then \
+	    echo "  done in $$(( $$(date +%s) - start )) s"; rm -f $$log; \
+	  else \
+	    status=$$?; cat $$log >&2; rm -f $$log; \
+	    echo "error: installing$$missing failed (apt-get's output above)" >&2; exit $$status; \
+	  fi; \
 	fi
+endef
+
+system-packages:
+	$(call apt_install,$(APT_PACKAGES))
+
+# Not part of `setup`: ParaView is large (about 1 GB installed) and only one test needs it.
+paraview-packages:
+	$(call apt_install,$(PARAVIEW_PACKAGES))
 
 python-env: $(VENV)/.installed
 
