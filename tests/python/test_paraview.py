@@ -30,7 +30,7 @@ def require_paraview() -> None:
     if not missing:
         return
     message = (f"ParaView is not installed ({', '.join(missing)} not found); "
-               f"apt-get install paraview python3-paraview xvfb")
+               f"'make paraview-packages' installs it")
     if os.environ.get("MDSL_REQUIRE_PARAVIEW") == "1":
         pytest.fail(message + " (MDSL_REQUIRE_PARAVIEW=1 makes this a failure)")
     pytest.skip(message)
