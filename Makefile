@@ -23,7 +23,7 @@ demo: setup
 	$(VENV)/bin/mdsl-plot $(DEMO)/output -o $(DEMO)/dam_break.png --color speed
 	@echo ""
 	@echo "demo outputs:"
-	@echo "  snapshots (open in ParaView): $(DEMO)/output/dam_break.xdmf"
+	@echo "  snapshots (open in ParaView): $(DEMO)/output/dam_break.xdmf (XDMF Reader or Xdmf3ReaderT)"
 	@echo "  particles as CSV:             $(DEMO)/dam_break.csv"
 	@echo "  run statistics:               $(DEMO)/stats.json"
 	@echo "  picture:                      $(DEMO)/dam_break.png"
