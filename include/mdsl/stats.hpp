@@ -1,10 +1,12 @@
 // A minimal ordered JSON object writer for run statistics (--stats FILE.json): keys keep the
 // order they were added in, so the file reads like the run's report and diffs cleanly.
-// Doubles use %.17g (they read back bit-exact); NaN and infinities, which JSON cannot spell, are
+// Doubles are written in their shortest form that reads back bit-exact (0.2, not %.17g's
+// 0.20000000000000001, which looks like noise); NaN and infinities, which JSON cannot spell, are
 // written as null.
 #pragma once
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -69,8 +71,8 @@ private:
     static std::string number(double v) {
         if (!std::isfinite(v)) return "null";
         char buf[32];
-        std::snprintf(buf, sizeof buf, "%.17g", v);
-        return buf;
+        const auto res = std::to_chars(buf, buf + sizeof buf, v);
+        return std::string(buf, res.ptr);
     }
 
     static std::string quote(const std::string& s) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 
 #include "mdsl/stats.hpp"
@@ -29,7 +30,7 @@ TEST_CASE("JsonObject keeps order and formats values", "[stats]") {
           "  \"steps\": 18446744073709551615,\n"
           "  \"offset\": -42,\n"
           "  \"particles\": 1251,\n"
-          "  \"dt\": 0.10000000000000001,\n"
+          "  \"dt\": 0.1,\n"
           "  \"bad\": null,\n"
           "  \"huge\": null,\n"
           "  \"stable\": true,\n"
@@ -39,6 +40,21 @@ TEST_CASE("JsonObject keeps order and formats values", "[stats]") {
           "  },\n"
           "  \"empty\": {}\n"
           "}\n");
+}
+
+TEST_CASE("JsonObject numbers are short and read back bit-exact", "[stats]") {
+    for (const double v : {0.2, 0.1 + 0.2, 1.0 / 3.0, 2.898323335170927e-05, 1e300, 5e-324, -0.0, 62.641839053463301}) {
+        mdsl::JsonObject o;
+        o.add("v", v);
+        const std::string text = o.str();
+        const std::size_t at = text.find(": ") + 2;
+        const std::string number = text.substr(at, text.find('\n', at) - at);
+        CHECK(std::strtod(number.c_str(), nullptr) == v);
+        CHECK(number.size() <= 24);
+    }
+    mdsl::JsonObject o;
+    o.add("t_end", 0.2).add("sum", 0.1 + 0.2);
+    CHECK(o.str() == "{\n  \"t_end\": 0.2,\n  \"sum\": 0.30000000000000004\n}\n");
 }
 
 TEST_CASE("JsonObject writes files and reports failures", "[stats]") {
