@@ -24,6 +24,7 @@ demo: setup
 	@echo ""
 	@echo "demo outputs:"
 	@echo "  snapshots (open in ParaView): $(DEMO)/output/dam_break.xdmf (XDMF Reader or Xdmf3ReaderT)"
+	@echo "  the water alone, to colour:   $(DEMO)/output/dam_break_fluid.xdmf"
 	@echo "  particles as CSV:             $(DEMO)/dam_break.csv"
 	@echo "  run statistics:               $(DEMO)/stats.json"
 	@echo "  picture:                      $(DEMO)/dam_break.png"

@@ -30,6 +30,9 @@ def snapshot_files(path: Path) -> List[Path]:
     if path.suffix == ".h5":
         return [path]
     folder, base = (path.parent, path.stem) if path.suffix == ".xdmf" else (path, None)
+    for kind in KINDS:  # BASE_fluid.xdmf and BASE_walls.xdmf index the snapshots of BASE
+        if base is not None and base.endswith("_" + kind):
+            base = base[: -len(kind) - 1]
     found = []
     for p in folder.glob("*.h5"):
         m = _SNAPSHOT.match(p.name)

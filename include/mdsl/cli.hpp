@@ -170,6 +170,9 @@ inline std::string help_text(const SolverInfo& info) {
     h += " 'XDMF Reader' (blocks fluid and walls) or 'Xdmf3ReaderT' (Block 0 fluid,\n";
     h += "      Block 1 walls); 'Xdmf3ReaderS' merges the two (tell them apart by kind). Show as\n";
     h += "      Points; hide the walls block before colouring by pressure, or the walls set the range.\n";
+    h += "  DIR/" + info.scene_name + "_fluid.xdmf, DIR/" + info.scene_name +
+         "_walls.xdmf  one series alone, in every reader: open the\n";
+    h += "      _fluid one to colour the water by pressure with the water's own range\n";
     h += "      It XIncludes DIR/" + info.scene_name + "_NNNNN.xmf (one snapshot each, also openable alone)\n";
     h += "      and groups of 10, 100, ... of them (" + info.scene_name + "_FFFFF-LLLLL.xmf)\n";
     h += "  A run first removes the files above (and the *.tmp files of a killed run) that an earlier\n";

@@ -1,7 +1,7 @@
 """Run by ParaView's pvpython (not by pytest): opens a solver's .xdmf the way a user does and
 writes what ParaView made of it as JSON, for tests/python/test_paraview.py.
 
-    pvpython paraview_probe.py RUN.xdmf OUT.json [--pngs DIR] [--ends]
+    pvpython paraview_probe.py RUN.xdmf OUT.json [--pngs DIR] [--ends] [--colour ARRAY]
 
 For OpenDataFile (ParaView's default pick) and for each XDMF reader by name: the time values,
 and at each time (with --ends: the first and the last) every leaf dataset's points, cells,
@@ -9,6 +9,8 @@ largest cell, whether the cells use each point exactly once, and its range of `k
 `pressure`; the block names of the hierarchy. With --pngs it also renders the last time into
 DIR: the default reader's output as Points (default.png), and XDMFReader's with the walls
 block hidden, coloured by pressure (fluid_pressure.png, with the colour range ParaView chose).
+With --colour ARRAY it renders OpenDataFile's output coloured by ARRAY the way the GUI does when a
+user picks it (range of the data), as colour.png, and records the range.
 """
 import argparse
 import json
@@ -23,6 +25,7 @@ cli.add_argument("xdmf")
 cli.add_argument("out_json")
 cli.add_argument("--pngs", default=None)
 cli.add_argument("--ends", action="store_true")
+cli.add_argument("--colour", default=None)
 args = cli.parse_args()
 xdmf, out_json, png_dir = args.xdmf, args.out_json, args.pngs
 
@@ -40,7 +43,10 @@ def times_of(reader):
 
 
 def leaves(data):
-    """(path of block names, dataset) for every leaf dataset, in order."""
+    """Every leaf dataset, in order (a reader may give one dataset, not a hierarchy: Xdmf3 does
+    for a file of one series)."""
+    if not data.IsA("vtkCompositeDataSet"):
+        return [data]
     it = data.NewIterator()
     it.SkipEmptyNodesOff()
     it.InitTraversal()
@@ -75,6 +81,8 @@ def describe(ds):
 def hierarchy_names(reader):
     """The names ParaView's block selectors use: the children of the hierarchy's root."""
     h = reader.GetDataInformation().DataInformation.GetHierarchy()
+    if h is None:  # one dataset, no hierarchy
+        return []
     root = h.GetRootNode()
     return [h.GetNodeName(c) for c in h.GetChildNodes(root, False)]
 
@@ -94,7 +102,7 @@ for name, make in READERS.items():
     result[name] = {"reader": reader.GetXMLName(), "times": times_of(reader), "steps": steps}
 
 
-def render(reader, png, blocks=None, color=None):
+def render(reader, png, blocks=None, color=None, visible_range=True):
     t = times_of(reader)[-1]
     reader.UpdatePipeline(t)
     view = CreateView("RenderView")
@@ -113,8 +121,12 @@ def render(reader, png, blocks=None, color=None):
     if color:
         ColorBy(shown, ("POINTS", color))
         Render(view)
-        # What a user's "Rescale to Visible Data Range" gives: the range of what is shown.
-        shown.RescaleTransferFunctionToVisibleRange(view)
+        if visible_range:
+            # What a user's "Rescale to Visible Data Range" gives: the range of what is shown.
+            shown.RescaleTransferFunctionToVisibleRange(view)
+        else:
+            # What picking the array in the GUI gives: the range of the data.
+            shown.RescaleTransferFunctionToDataRange(False, True)
         lut = GetColorTransferFunction(color)
         info = {"range": [lut.RGBPoints[0], lut.RGBPoints[-4]]}
     else:
@@ -125,7 +137,10 @@ def render(reader, png, blocks=None, color=None):
     return info
 
 
-if png_dir:
+if png_dir and args.colour:
+    result["render"] = {"colour": render(made["OpenDataFile"], png_dir + "/colour.png", color=args.colour,
+                                         visible_range=False)}
+elif png_dir:
     result["render"] = {
         "default": render(made["OpenDataFile"], png_dir + "/default.png"),
         "fluid_pressure": render(made["XDMFReader"], png_dir + "/fluid_pressure.png",

@@ -36,7 +36,7 @@ def require_paraview() -> None:
     pytest.skip(message)
 
 
-def probe(xdmf: Path, out: Path, pngs: bool, ends: bool = False) -> dict:
+def probe(xdmf: Path, out: Path, pngs: bool, ends: bool = False, colour: str = "") -> dict:
     """What ParaView makes of `xdmf` (see paraview_probe.py). The path is absolute: Xdmf3 finds
     the .h5 files wrongly from a bare file name."""
     report = out / "probe.json"
@@ -45,6 +45,8 @@ def probe(xdmf: Path, out: Path, pngs: bool, ends: bool = False) -> dict:
         args += ["--pngs", str(out)]
     if ends:
         args.append("--ends")
+    if colour:
+        args += ["--colour", colour]
     result = subprocess.run(args, capture_output=True, text=True, timeout=600,
                             env={**os.environ, "HOME": str(out)})  # ParaView's settings stay here
     assert result.returncode == 0 and report.exists(), (
@@ -140,6 +142,36 @@ def test_fluid_coloured_by_pressure_with_the_walls_hidden(demo_run):
     import matplotlib.image
     colours = matplotlib.image.imread(tmp / "fluid_pressure.png")[..., :3][drawn]
     assert len(np.unique(np.round(colours, 2), axis=0)) > 20  # a colour map, not one colour
+
+
+def test_the_fluid_index_shows_the_fluid_alone_in_every_reader(demo_run, tmp_path):
+    """BASE_fluid.xdmf: what a user opens to colour the water. ParaView's default reader merges
+    the two series of BASE.xdmf, so picking `pressure` there takes the walls' range too; here
+    every reader sees the fluid only, and picking `pressure` gives the fluid's own range."""
+    tmp, stats, _ = demo_run
+    seen = probe(tmp / "out" / "dam_break_fluid.xdmf", tmp_path, pngs=True, colour="pressure")
+    times = [0.0, 0.003, 0.006, 0.009, 0.012]
+    h5 = sorted((tmp / "out").glob("dam_break_*.h5"))
+    for name in READERS:
+        assert seen[name]["times"] == times, name
+        for step in seen[name]["steps"]:
+            blocks = [leaf for leaf in step["leaves"] if leaf and leaf["points"] > 0]
+            assert [b["kind"] for b in blocks] == [[0, 0]], name
+            assert blocks[0]["points"] == blocks[0]["cells"] == stats["n_fluid"], name
+    with h5py.File(h5[-1]) as h:
+        fluid, walls = h["fluid/pressure"][:], h["walls/pressure"][:]
+    assert walls.max() > fluid.max()
+    low, high = seen["render"]["colour"]["range"]
+    assert low == pytest.approx(fluid.min(), rel=1e-9) and high == pytest.approx(fluid.max(), rel=1e-9)
+    drawn = non_background(tmp_path / "colour.png")
+    rows, cols = np.nonzero(drawn)
+    assert 0.4 < (cols.max() - cols.min()) / (rows.max() - rows.min()) < 0.6  # the column only
+    # The walls' series alone, likewise.
+    walls_seen = probe(tmp / "out" / "dam_break_walls.xdmf", tmp_path, pngs=False, ends=True)
+    for name in READERS:
+        blocks = [leaf for leaf in walls_seen[name]["steps"][-1]["leaves"] if leaf and leaf["points"] > 0]
+        assert [b["kind"] for b in blocks] == [[1, 1]], name
+        assert blocks[0]["points"] == blocks[0]["cells"] == stats["n_boundary"], name
 
 
 def test_readers_follow_the_groups_of_a_long_series(build_solver, tmp_path):

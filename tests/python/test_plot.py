@@ -51,6 +51,9 @@ def test_snapshot_files_in_number_order_of_one_run(tmp_path):
     names = [p.name for p in plot.snapshot_files(tmp_path)]
     assert names == ["run_00000.h5", "run_00002.h5", "run_00010.h5", "run_100000.h5"]
     assert plot.snapshot_files(tmp_path / "run.xdmf") == plot.snapshot_files(tmp_path)
+    # The per-kind indexes name the same run's snapshots.
+    assert plot.snapshot_files(tmp_path / "run_fluid.xdmf") == plot.snapshot_files(tmp_path)
+    assert plot.snapshot_files(tmp_path / "run_walls.xdmf") == plot.snapshot_files(tmp_path)
 
 
 def test_a_folder_of_two_runs_needs_the_xdmf(tmp_path, capsys):

@@ -24,6 +24,11 @@
 //   DIR/BASE.xdmf             the whole run: XIncludes the fewest complete groups that cover it
 //                             (1234 snapshots: 0-999, 1000-1099, 1100-1199, 1200-1209, 1210-1219,
 //                             1220-1229, then 1230 .. 1233 one by one)
+//   DIR/BASE_fluid.xdmf,      the same index with one series only, the fluid's or the walls'.
+//   DIR/BASE_walls.xdmf       ParaView's default reader (Xdmf3ReaderS) merges the two series of
+//                             BASE.xdmf into one dataset, so colouring it by pressure takes the
+//                             walls' range (130 kPa in a corner of the demo); BASE_fluid.xdmf
+//                             shows the fluid alone, with the fluid's range, in every reader.
 // Every file is written under a temporary name and renamed into place, a group is written once,
 // when it is complete, and the index only refers to files already in place: a viewer or a kill
 // at any moment sees a whole series. The work per snapshot does not grow with the number of
@@ -168,12 +173,16 @@ public:
             write_text(in_dir(piece_name(first, size)), series_xml(parts));
             if (size > std::numeric_limits<std::size_t>::max() / 10) break;
         }
-        write_text(xdmf_path_, series_xml(index_parts(k + 1)));
+        const std::vector<std::string> parts = index_parts(k + 1);
+        write_text(xdmf_path_, series_xml(parts));
+        for (const char* kind : kinds) write_text(kind_index_path(kind), series_xml(parts, {kind}));
         ++count_;  // only once the index lists it
         return path;
     }
 
     const std::string& xdmf_path() const { return xdmf_path_; }
+    // The index of one kind's series alone ("fluid" or "walls").
+    std::string kind_index_path(const std::string& kind) const { return in_dir(basename_ + "_" + kind + ".xdmf"); }
     std::size_t count() const { return count_; }
     // Bytes of XDMF text written so far (pieces, groups, index): what the cost of the index is made of.
     std::uintmax_t xml_bytes_written() const { return xml_bytes_; }
@@ -209,6 +218,8 @@ private:
         if (name.size() > tmp.size() && name.compare(name.size() - tmp.size(), tmp.size(), tmp) == 0)
             name.resize(name.size() - tmp.size());
         if (name == basename_ + ".xdmf") return true;
+        for (const char* kind : kinds)
+            if (name == basename_ + "_" + kind + ".xdmf") return true;
         if (name.rfind(basename_ + "_", 0) != 0) return false;
         std::string rest = name.substr(basename_.size() + 1);
         std::string ext;
@@ -232,9 +243,9 @@ private:
             if (ours(name) && !it->is_directory()) found.push_back(it->path());
         }
         if (ec) throw std::runtime_error("cannot list output directory '" + dir_ + "': " + ec.message());
-        // The index first, so that no index ever refers to a file already gone.
+        // The indexes first, so that no index ever refers to a file already gone.
         std::stable_partition(found.begin(), found.end(),
-                              [&](const std::filesystem::path& p) { return p.filename() == basename_ + ".xdmf"; });
+                              [&](const std::filesystem::path& p) { return p.extension() == ".xdmf"; });
         for (const auto& p : found) {
             std::filesystem::remove(p, ec);
             if (ec)
@@ -364,8 +375,8 @@ private:
     // One time series per kind of particle, side by side in the domain. As separate series (not
     // one series of fluid-and-walls snapshots) each kind is one block with the same name at every
     // time, so that ParaView keeps a hidden or recoloured block so when the time changes.
-    static std::string collection(const char* kind, const std::string& entries) {
-        return std::string("    <Grid Name=\"") + kind + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" +
+    static std::string collection(const std::string& kind, const std::string& entries) {
+        return "    <Grid Name=\"" + kind + "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" +
                entries + "    </Grid>\n";
     }
 
@@ -374,9 +385,11 @@ private:
     // that selects nothing) and libxml2 (for the legacy XDMFReader) read this form: the xpointer
     // takes the children of a kind's series in the included file, which are the includes of a
     // group as they are (Xdmf3 follows them in turn) or one snapshot's grid.
-    static std::string series_xml(const std::vector<std::string>& parts) {
+    // `which`: the kinds whose series to list (both for BASE.xdmf and the groups).
+    static std::string series_xml(const std::vector<std::string>& parts,
+                                  const std::vector<std::string>& which = {kinds.begin(), kinds.end()}) {
         std::string collections;
-        for (const char* kind : kinds) {
+        for (const std::string& kind : which) {
             std::string entries;
             for (const std::string& file : parts)
                 entries += "      <xi:include href=\"" + file + "\" xpointer=\"xpointer(/Xdmf/Domain/Grid[@Name='" +
