@@ -6,13 +6,37 @@
     help: did you mean '\\density'?
 
 Every phase collects all of its errors in a `DiagnosticSink` before the pipeline stops, so a user
-sees every mistake of a phase at once (chibicc stops at the first; we do better).
+sees every mistake of a phase at once (chibicc stops at the first; we do better) -- up to a limit,
+as Clang stops after 20: a sink given `max_errors` stops the compilation with "too many errors
+emitted" at the next error, so a file of garbage cannot flood the terminal.
+
+Lines are counted here and in the parser with `split_lines`: "\n", "\r\n" and "\r" end a line,
+nothing else (`str.splitlines` would also break at form feeds, U+2028 and others, and the
+positions would then disagree with every editor).
 """
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass, field
-from typing import Iterable, List, Optional, Sequence, Tuple
+from typing import Dict, Iterable, List, Optional, Sequence, Tuple, Union
+
+#: Errors a compilation reports before it stops (Clang's -ferror-limit default); 0: no limit.
+DEFAULT_MAX_ERRORS = 20
+#: Columns of a source line shown under a message; longer lines are cut around the caret.
+SOURCE_WIDTH = 100
+
+_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+# Characters that would act on a terminal if echoed (escape sequences, backspace, bells, ...).
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def split_lines(text: str) -> List[str]:
+    """The lines of `text` without their ends; only \\n, \\r\\n and \\r end a line."""
+    lines = _LINE_BREAK.split(text)
+    if lines and lines[-1] == "":
+        lines.pop()      # text ending with a line break has no extra empty line
+    return lines
 
 
 @dataclass(frozen=True)
@@ -31,33 +55,55 @@ class Span:
 
 
 @dataclass(frozen=True)
+class Note:
+    """A note with a place of its own, such as "region 'tank' defined here": rendered with its
+    location and source line, as compilers show a declaration under an error about its use."""
+    message: str
+    span: Span
+
+
+@dataclass(frozen=True)
 class Diagnostic:
-    severity: str                      # "error" | "warning"
+    severity: str                      # "error" | "warning" | "fatal error"
     message: str
     span: Optional[Span] = None        # None: about the whole file (e.g. a missing command)
-    notes: Tuple[str, ...] = ()
+    notes: Tuple[Union[str, Note], ...] = ()
     helps: Tuple[str, ...] = ()
 
 
 class UserError(Exception):
-    """Raised when a phase has found errors; the CLI prints them and exits 1."""
+    """Raised when a phase has found errors; the CLI prints them and exits 1.
 
-    def __init__(self, diagnostics: Sequence[Diagnostic]):
+    `sources` may give the text of files the diagnostics point into that the caller does not
+    have (the reader's view of a file it could not decode)."""
+
+    def __init__(self, diagnostics: Sequence[Diagnostic], sources: Optional[Dict[str, str]] = None):
         super().__init__(f"{len(diagnostics)} error(s)")
         self.diagnostics = tuple(diagnostics)
+        self.sources = dict(sources or {})
 
 
 @dataclass
 class DiagnosticSink:
-    """Collects the diagnostics of one compilation. Not shared between compilations."""
+    """Collects the diagnostics of one compilation. Not shared between compilations.
+
+    With `max_errors` > 0, the error after the `max_errors`-th stops the compilation at once
+    (raises `UserError` ending in "too many errors emitted, stopping now")."""
     items: List[Diagnostic] = field(default_factory=list)
+    max_errors: int = DEFAULT_MAX_ERRORS
 
     def error(self, message: str, span: Optional[Span] = None, *,
-              notes: Iterable[str] = (), helps: Iterable[str] = ()) -> None:
+              notes: Iterable[Union[str, Note]] = (), helps: Iterable[str] = ()) -> None:
+        if self.max_errors > 0 and len(self.errors) >= self.max_errors:
+            self.items.append(Diagnostic(
+                "fatal error", "too many errors emitted, stopping now",
+                helps=(f"mdslc stops after {self.max_errors} errors; fix these first, or see "
+                       "them all with '--max-errors 0'",)))
+            raise UserError(self.items)
         self.items.append(Diagnostic("error", message, span, tuple(notes), tuple(helps)))
 
     def warning(self, message: str, span: Optional[Span] = None, *,
-                notes: Iterable[str] = (), helps: Iterable[str] = ()) -> None:
+                notes: Iterable[Union[str, Note]] = (), helps: Iterable[str] = ()) -> None:
         self.items.append(Diagnostic("warning", message, span, tuple(notes), tuple(helps)))
 
     @property
@@ -82,22 +128,53 @@ def did_you_mean(word: str, candidates: Iterable[str], *, prefix: str = "") -> O
     return f"did you mean '{prefix}{best}'?" if best else None
 
 
-def render(diag: Diagnostic, source_lines: Optional[Sequence[str]] = None) -> str:
-    """One diagnostic as text: location, message, source line with a caret, notes and helps."""
+def _excerpt(s: Span, source_lines: Optional[Sequence[str]]) -> List[str]:
+    """The source line of `s` and a caret under the span. A line longer than SOURCE_WIDTH is cut
+    to a window around the caret, with '…' where text was left out; characters that would act
+    on a terminal are shown as '?' (one column each, so the caret still lines up)."""
+    if s.line <= 0 or source_lines is None or not 1 <= s.line <= len(source_lines):
+        return []
+    text = _CONTROL.sub("?", source_lines[s.line - 1].replace("\t", " "))
+    col = min(s.col, len(text) + 1)                 # 1-based column of the caret
+    width = max(1, min(s.end_col, len(text) + 1) - col)
+    start = 0
+    if len(text) > SOURCE_WIDTH:
+        start = max(0, min(col - 1 - SOURCE_WIDTH // 3, len(text) - SOURCE_WIDTH))
+    shown = text[start:start + SOURCE_WIDTH]
+    head = "…" if start > 0 else ""
+    tail = "…" if start + SOURCE_WIDTH < len(text) else ""
+    caret_at = len(head) + col - 1 - start
+    width = max(1, min(width, SOURCE_WIDTH - (col - 1 - start)))
+    gutter = f"{s.line:5d}"
+    return [f"{gutter} | {head}{shown}{tail}",
+            f"{' ' * len(gutter)} | {' ' * caret_at}^{'~' * (width - 1)}"]
+
+
+def _where(s: Span) -> str:
+    return f"{s.file}:{s.line}:{s.col}" if s.line > 0 else s.file
+
+
+def render(diag: Diagnostic, source_lines: Optional[Sequence[str]] = None,
+           lines_of: Optional[Dict[str, Sequence[str]]] = None) -> str:
+    """One diagnostic as text: location, message, source line with a caret, notes and helps.
+
+    `source_lines` are the lines of the diagnostic's file; `lines_of` maps file names to their
+    lines, for notes that point into other files."""
     out = []
     if diag.span is not None:
-        s = diag.span
-        where = f"{s.file}:{s.line}:{s.col}" if s.line > 0 else s.file
-        out.append(f"{where}: {diag.severity}: {diag.message}")
-        if s.line > 0 and source_lines is not None and 1 <= s.line <= len(source_lines):
-            text = source_lines[s.line - 1].rstrip("\n").expandtabs(1)
-            gutter = f"{s.line:5d}"
-            width = max(1, min(s.end_col, len(text) + 1) - s.col)
-            out.append(f"{gutter} | {text}")
-            out.append(f"{' ' * len(gutter)} | {' ' * (s.col - 1)}^{'~' * (width - 1)}")
+        out.append(f"{_where(diag.span)}: {diag.severity}: {diag.message}")
+        out.extend(_excerpt(diag.span, source_lines))
     else:
         out.append(f"{diag.severity}: {diag.message}" if diag.severity else diag.message)
-    out.extend(f"note: {n}" for n in diag.notes)
+    for n in diag.notes:
+        if isinstance(n, Note):
+            lines = (lines_of or {}).get(n.span.file)
+            if lines is None and diag.span is not None and n.span.file == diag.span.file:
+                lines = source_lines
+            out.append(f"{_where(n.span)}: note: {n.message}")
+            out.extend(_excerpt(n.span, lines))
+        else:
+            out.append(f"note: {n}")
     out.extend(f"help: {h}" for h in diag.helps)
     return "\n".join(out)
 
@@ -106,11 +183,11 @@ def render_all(diags: Sequence[Diagnostic], sources: dict) -> str:
     """All diagnostics, each followed by a blank line, and a closing count of errors.
 
     `sources` maps a file name to its text, for the source lines under each message."""
-    lines_of = {f: t.splitlines() for f, t in sources.items()}
+    lines_of = {f: split_lines(t) for f, t in sources.items()}
     parts = []
     for d in diags:
         file_lines = lines_of.get(d.span.file) if d.span else None
-        parts.append(render(d, file_lines))
+        parts.append(render(d, file_lines, lines_of))
     n_err = sum(d.severity == "error" for d in diags)
     n_warn = sum(d.severity == "warning" for d in diags)
     tail = []

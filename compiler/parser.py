@@ -8,7 +8,8 @@ goes on, so that one run reports every syntax error of the file:
     # ...   or   % ...     a comment, to the end of the line, anywhere on a line
     blank lines
 
-An argument is raw text without braces; it ends on the line where it starts. A command with a
+An argument is raw text without braces; it ends on the line where it starts. Lines end at "\n",
+"\r\n" or "\r" only (`diagnostics.split_lines`), as in every editor. A command with a
 syntax error is left out of the tree (the pipeline stops after this phase anyway).
 """
 from __future__ import annotations
@@ -17,7 +18,7 @@ import re
 from typing import List, Optional
 
 from . import ast
-from .diagnostics import DiagnosticSink, Span
+from .diagnostics import DiagnosticSink, Span, split_lines
 
 _NAME = re.compile(r"[A-Za-z0-9_]+")
 _COMMENT = re.compile(r"[#%]")
@@ -26,7 +27,7 @@ _COMMENT = re.compile(r"[#%]")
 def parse(text: str, file: str, sink: DiagnosticSink) -> ast.File:
     """Parse a whole file; syntax errors go to `sink`, the tree holds the well-formed commands."""
     commands: List[ast.Command] = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    for number, line in enumerate(split_lines(text), start=1):
         _LineParser(line, number, file, sink, commands).run()
     return ast.File(file, tuple(commands))
 
