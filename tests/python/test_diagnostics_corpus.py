@@ -17,7 +17,7 @@ from pathlib import Path
 
 import pytest
 
-from mdsl import pipeline
+from mdsl import pipeline, source
 from mdsl.diagnostics import UserError, render_all
 
 CORPUS = Path(__file__).resolve().parents[1] / "diagnostics"
@@ -26,14 +26,16 @@ UPDATE = os.environ.get("MDSL_UPDATE_GOLDEN") == "1"
 
 
 def front_end(path: Path):
-    """(errors, rendered text) of compiling one case."""
-    text = path.read_text()
+    """(errors, rendered text) of compiling one case, read as mdslc reads a scene (bytes: some
+    cases are not UTF-8 or start with a byte-order mark)."""
+    text, sources = "", {}
     try:
+        text = source.decode(path.read_bytes(), path.name)
         diagnostics = pipeline.compile_program(text, path.name).warnings
     except UserError as e:
-        diagnostics = e.diagnostics
-    errors = [d for d in diagnostics if d.severity == "error"]
-    return errors, render_all(diagnostics, {path.name: text}) + "\n"
+        diagnostics, sources = e.diagnostics, e.sources
+    errors = [d for d in diagnostics if d.severity in ("error", "fatal error")]
+    return errors, render_all(diagnostics, {path.name: text, **sources}) + "\n"
 
 
 def test_corpus_has_enough_cases():
