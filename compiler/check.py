@@ -14,11 +14,12 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from dataclasses import dataclass, field
 from typing import Dict, List, Optional, Tuple
 
 from . import ast
-from .diagnostics import DiagnosticSink, Span, closest, did_you_mean, whole_file
+from .diagnostics import DiagnosticSink, Note, Span, closest, did_you_mean, whole_file
 from .scene import Ball, Box, Fluid, Geometry, Region, Scene, Segment, Value, Vector, Wall
 
 
@@ -85,7 +86,14 @@ _PARAMETERS = {
     "layers": ("count", None),
 }
 
-_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\Z")
+# ASCII only: Python's \d and float() also take Arabic-Indic or full-width digits ('١٠٠٠', '１０'),
+# which no C++ compiler or editor search would read as a number.
+# h/dx above this is refused: each particle would have tens of thousands (2D) to millions (3D)
+# of neighbours, and the default wall has ceil(2h/dx) layers. [1, 2] is the usual range (a
+# warning outside it).
+_MAX_H_OVER_DX = 50.0
+
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -124,6 +132,11 @@ def _pieces(arg: ast.Arg) -> List[_Piece]:
     return out
 
 
+def _text(cmd: ast.Command) -> str:
+    """A command as written, arguments stripped: '\\constraint{x}{0, 0.5}'."""
+    return "\\" + cmd.name + "".join("{" + " ".join(a.text.split()) + "}" for a in cmd.args)
+
+
 def _found(text: str) -> str:
     return f"'{text}'" if text else "nothing"
 
@@ -134,6 +147,19 @@ def _fmt(x: float) -> str:
 
 def _at(span: Span) -> str:
     return f"{span.file}:{span.line}:{span.col}"
+
+
+def _text_at(v: Value) -> str:
+    """Where a value comes from, for a note: '\\spacing{0.01} at line 7' or 'default h/1.3'."""
+    if v.is_default:
+        return f"default {v.note}" if v.note else "default"
+    return f"{v.source} at line {v.span.line}" if v.source else f"line {v.span.line}"
+
+
+def _neighbours(h_over_dx: float, dim: int) -> float:
+    """Particles within the support 2h of a particle of a lattice of spacing dx."""
+    r = 2 * h_over_dx
+    return math.pi * r * r if dim == 2 else 4 / 3 * math.pi * r * r * r
 
 
 # --- geometry helpers -------------------------------------------------------------------------
@@ -165,14 +191,21 @@ def _height(g: Geometry, dim: int) -> float:
     return hi[dim - 1] - lo[dim - 1]
 
 
+# The geometry below never raises on extreme numbers (x * x, never x ** 2, which raises on
+# overflow; no division by a length that may round to 0): what is too large or too small for
+# the solver is refused later, with its reason, by quantities.check.
+
 def _dist_to_box(p: Vector, lo: Vector, hi: Vector) -> float:
-    return math.sqrt(sum(max(l - x, 0.0, x - h) ** 2 for x, l, h in zip(p, lo, hi)))
+    return math.hypot(*(max(l - x, 0.0, x - h) for x, l, h in zip(p, lo, hi)))
 
 
 def _dist_to_segment(p: Vector, a: Vector, b: Vector) -> float:
     ab = [bi - ai for ai, bi in zip(a, b)]
-    t = sum((pi - ai) * d for pi, ai, d in zip(p, a, ab)) / sum(d * d for d in ab)
-    t = min(1.0, max(0.0, t))
+    length2 = sum(d * d for d in ab)
+    if not (length2 > 0 and math.isfinite(length2)):
+        return min(math.dist(p, a), math.dist(p, b))
+    t = sum((pi - ai) * d for pi, ai, d in zip(p, a, ab)) / length2
+    t = min(1.0, max(0.0, t)) if math.isfinite(t) else 0.0
     return math.dist(p, [ai + t * d for ai, d in zip(a, ab)])
 
 
@@ -230,6 +263,7 @@ class _RegionDraft:
     axes: Dict[str, Tuple[Tuple[float, float], Span]] = field(default_factory=dict)
     center: Optional[Tuple[Vector, Span]] = None
     radius: Optional[Tuple[float, Span]] = None
+    values: List[Value] = field(default_factory=list)   # its numbers, where each was written
     broken: bool = False       # one of its commands had an error: no geometry, no more errors
 
 
@@ -262,7 +296,23 @@ class _Checker:
         self.meant: set = set()
 
     def error(self, message: str, span: Optional[Span], **kw) -> None:
+        """An error; one at a use of a region (`\\fluid`, `\\boundary`, `\\domain`) gets a note
+        "region 'x' defined here" at each region its message names, as compilers point at a
+        declaration from an error about its use."""
+        uses = {r.span for r in self._refs()} | {r.command.span for r in self._refs()}
+        if span in uses:
+            notes = list(kw.pop("notes", ()))
+            named = re.findall(r"'([A-Za-z_][A-Za-z0-9_]*)'", message)
+            for name in dict.fromkeys(named):
+                if name in self.regions:
+                    notes.append(Note(f"region '{name}' defined here",
+                                      self.regions[name].command.span))
+            kw["notes"] = notes
         self.sink.error(message, span, **kw)
+
+    def _refs(self) -> List[_Ref]:
+        return ([self.fluid] if self.fluid else []) + self.walls + \
+            ([self.domain] if self.domain else [])
 
     # --- pass 1: each command on its own ---
 
@@ -301,23 +351,38 @@ class _Checker:
         p = _whole(arg)
         if _IDENTIFIER.match(p.text):
             return p.text
-        fixed = re.sub(r"\W", "_", p.text)
+        fixed = re.sub(r"[^A-Za-z0-9_]", "_", p.text)
         self.error(f"expected {what} (letters, digits and '_', not starting with a digit), "
                    f"found {_found(p.text)}", p.span,
                    helps=[f"for example '{fixed}'"] if _IDENTIFIER.match(fixed) else [])
         return None
 
     def number(self, p: _Piece) -> Optional[float]:
+        """A number as written: ASCII digits, finite, and 0 or a normal double (a subnormal
+        one, below 2.2e-308, has lost its precision; a derived value would be worse)."""
         if not _NUMBER.match(p.text):
-            self.error(f"expected a number, found {_found(p.text)}", p.span)
+            helps = []
+            if any(c.isdigit() and not c.isascii() for c in p.text):
+                helps = ["write numbers with the ASCII digits 0-9"]
+            self.error(f"expected a number, found {_found(p.text)}", p.span, helps=helps)
             return None
-        if not math.isfinite(float(p.text)):
-            self.error(f"number {p.text} is too large", p.span)
+        v = float(p.text)
+        if not math.isfinite(v):
+            self.error(f"number {p.text} is too large: the largest a double holds is "
+                       f"{sys.float_info.max:.4g}", p.span)
             return None
-        return float(p.text)
+        mantissa = p.text.lower().split("e")[0]
+        if (v == 0 and any(c in "123456789" for c in mantissa)) or 0 < abs(v) < sys.float_info.min:
+            self.error(f"number {p.text} is too small: below {sys.float_info.min:.4g}, the "
+                       "smallest normal double", p.span,
+                       helps=["write 0 if it is meant to be zero"])
+            return None
+        return v
 
-    def numbers(self, arg: ast.Arg, counts: Tuple[int, ...]) -> Optional[Tuple[float, ...]]:
-        """A comma-separated list of `counts[0]` (or `counts[1]`, ...) numbers."""
+    def numbers(self, arg: ast.Arg, counts: Tuple[int, ...],
+                source: str = "") -> Optional[Tuple[Value, ...]]:
+        """A comma-separated list of `counts[0]` (or `counts[1]`, ...) numbers, each a `Value`
+        with its own span."""
         pieces = _pieces(arg)
         if len(pieces) not in counts:
             want = " or ".join(map(str, counts))
@@ -325,9 +390,11 @@ class _Checker:
                        f"found {_found(arg.text.strip())}", _whole(arg).span)
             return None
         values = [self.number(p) for p in pieces]
-        return None if None in values else tuple(values)
+        if None in values:
+            return None
+        return tuple(Value(v, p.span, source=source) for v, p in zip(values, pieces))
 
-    def value(self, arg: ast.Arg, what: str, rule: str) -> Optional[Value]:
+    def value(self, arg: ast.Arg, what: str, rule: str, source: str = "") -> Optional[Value]:
         """One number that must satisfy `rule`, as a `Value` remembering where it was written."""
         p = _whole(arg)
         v = self.number(p)
@@ -337,7 +404,7 @@ class _Checker:
         if not test(v):
             self.error(f"{what} must be {requirement}, found {p.text}", p.span)
             return None
-        return Value(v, p.span)
+        return Value(v, p.span, source=source)
 
     def on_system(self, cmd: ast.Command) -> None:
         self.system = self.identifier(cmd.args[0], "a system name")
@@ -375,12 +442,14 @@ class _Checker:
         if axis.text not in _AXES:
             self.error(f"unknown axis {_found(axis.text)}", axis.span,
                        helps=["the axes are x, y and z"])
-        ab = self.numbers(range_arg, (2,))
+        ab_values = self.numbers(range_arg, (2,), _text(cmd))
+        ab = ab_values and tuple(v.value for v in ab_values)
         if region is None:
             return
         if (axis.text in _AXES and ab is not None and region.kind is not None
                 and self._constraint_fits(region, axis, ab, range_arg, cmd)):
             region.axes[axis.text] = (ab, axis.span)
+            region.values.extend(ab_values)
         else:
             region.broken = True
 
@@ -412,7 +481,7 @@ class _Checker:
             return False
         return True
 
-    def _set_ball_property(self, cmd: ast.Command, value) -> None:
+    def _set_ball_property(self, cmd: ast.Command, value, values=()) -> None:
         """Store the `\\center` or `\\radius` of the current region (None: already reported)."""
         region = self._current_region(cmd)
         if region is None:
@@ -432,14 +501,18 @@ class _Checker:
             region.broken = True
         else:
             setattr(region, cmd.name, value)
+            region.values.extend(values)
 
     def on_center(self, cmd: ast.Command) -> None:
-        center = self.numbers(cmd.args[0], (2, 3))
-        self._set_ball_property(cmd, center and (center, _whole(cmd.args[0]).span))
+        center = self.numbers(cmd.args[0], (2, 3), _text(cmd))
+        self._set_ball_property(
+            cmd, center and (tuple(v.value for v in center), _whole(cmd.args[0]).span),
+            center or ())
 
     def on_radius(self, cmd: ast.Command) -> None:
-        radius = self.value(cmd.args[0], "the radius", "positive")
-        self._set_ball_property(cmd, radius and (radius.value, radius.span))
+        radius = self.value(cmd.args[0], "the radius", "positive", _text(cmd))
+        self._set_ball_property(cmd, radius and (radius.value, radius.span),
+                                (radius,) if radius else ())
 
     def on_fluid(self, cmd: ast.Command) -> None:
         if self.fluid is not None:
@@ -453,7 +526,7 @@ class _Checker:
 
     def _numeric(self, cmd: ast.Command) -> None:
         what, rule = _NUMERIC[cmd.name]
-        v = self.value(cmd.args[0], what, rule)
+        v = self.value(cmd.args[0], what, rule, _text(cmd))
         if v is not None:
             self.values[cmd.name] = v
 
@@ -491,7 +564,8 @@ class _Checker:
                        helps=["keep only one of them"])
             return
         self.params[name.text] = cmd
-        v = self.value(cmd.args[1], f"parameter '{name.text}'", _PARAMETERS[name.text][0])
+        v = self.value(cmd.args[1], f"parameter '{name.text}'", _PARAMETERS[name.text][0],
+                       _text(cmd))
         if v is not None:
             self.values[name.text] = v
 
@@ -522,8 +596,18 @@ class _Checker:
         # A region of the wrong dimension is reported once, above, and then left out.
         geometry = {name: g for name, g in geometry.items() if g.dim == dim}
         h = self.values.get("smoothing")
-        dx = self.values.get("spacing") or (h and Value(h.value / 1.3, None, "h/1.3"))
-        if h is not None and "spacing" in self.values and not 1.0 <= h.value / dx.value <= 2.0:
+        dx = self.values.get("spacing") or (h and Value(h.value / 1.3, None, "h/1.3",
+                                                        inputs=(h,)))
+        ratio = h.value / dx.value if h is not None and dx is not None else 1.3
+        if not ratio <= _MAX_H_OVER_DX:
+            self.error(
+                f"h/dx = {ratio:.3g} is above {_fmt(_MAX_H_OVER_DX)}: each particle would have "
+                f"about {_neighbours(ratio, self._dimension()):.3g} neighbours", dx.span,
+                notes=[f"h = {_fmt(h.value)} ({_text_at(h)}), dx = {_fmt(dx.value)} "
+                       f"({_text_at(dx)})"],
+                helps=[f"h/dx = 1.3 is typical: '\\spacing{{{h.value / 1.3:.3g}}}', "
+                       "or leave \\spacing out"])
+        elif h is not None and "spacing" in self.values and not 1.0 <= ratio <= 2.0:
             self.sink.warning(
                 f"h/dx = {h.value / dx.value:.3g} is outside [1, 2]", dx.span,
                 notes=["with h/dx < 1 each particle has too few neighbours for a smooth "
@@ -531,34 +615,40 @@ class _Checker:
                 helps=[f"h/dx = 1.3 is typical: '\\spacing{{{h.value / 1.3:.3g}}}', "
                        "or leave \\spacing out"])
         layers = self.values.get("layers")
-        if layers is None and h is not None:
-            layers = Value(float(math.ceil(2 * h.value / dx.value - 1e-9)), None, "ceil(2h/dx)")
+        if layers is None and h is not None and ratio <= _MAX_H_OVER_DX:
+            layers = Value(float(math.ceil(2 * ratio - 1e-9)), None, "ceil(2h/dx)",
+                           inputs=(h, dx))
         fluid_geom = self.check_fluid(geometry, dx)
         walls = self.check_walls(geometry, fluid_geom)
-        gravity = self.values.get("g") or Value(0.0, None, "default: no gravity")
+        gravity = self.values.get("g") or Value(0.0, None, "")
         sound = self.sound_speed(fluid_geom, gravity, dim)
         domain = self.check_domain(geometry, fluid_geom, walls, h, dx, layers, dim)
         if len(self.sink.errors) > self.errors_before or domain is None or sound is None:
             return None
         self.warn_unused()
-        end = self.values.get("endtime") or Value(1.0, None, "default")
+        end = self.values.get("endtime") or Value(1.0, None, "")
         viscosity = self.values.get("viscosity")
         return Scene(
             name=self.system,
             source_file=self.tree.path,
             dim=dim,
-            regions=tuple(Region(d.name, d.shape, geometry[d.name], d.command.span)
+            regions=tuple(Region(d.name, d.shape, geometry[d.name], d.command.span,
+                                 tuple(d.values))
                           for d in self.regions.values()),
             fluid=Fluid(self.fluid_name, self.fluid.name, self.values["density"],
                         viscosity if viscosity and viscosity.value > 0 else None,
                         h, self.fluid.command.span),
             walls=tuple(Wall(w.name, w.command.span) for w in self.walls),
             domain=domain,
+            domain_inputs=self._domain_inputs(h, dx, layers),
+            domain_region=self.domain.name if self.domain is not None else None,
+            domain_span=self.domain.span if self.domain is not None else None,
             spacing=dx,
             sound_speed=sound,
             gravity=gravity,
             end_time=end,
-            output_every=self.values.get("output") or Value(end.value / 50, None, "end_time/50"),
+            output_every=self.values.get("output") or Value(end.value / 50, None, "end_time/50",
+                                                            inputs=(end,)),
             alpha=self._parameter("alpha"),
             delta=self._parameter("delta"),
             cfl=self._parameter("cfl"),
@@ -567,7 +657,23 @@ class _Checker:
         )
 
     def _parameter(self, name: str) -> Value:
-        return self.values.get(name) or Value(_PARAMETERS[name][1], None, "default")
+        return self.values.get(name) or Value(_PARAMETERS[name][1], None, "")
+
+    def _dimension(self) -> int:
+        return 3 if any(len(d.axes) == 3 or (d.center and len(d.center[0]) == 3)
+                        for d in self.regions.values()) else 2
+
+    def _domain_inputs(self, h: Value, dx: Value, layers: Value) -> Tuple[Value, ...]:
+        """The written numbers the domain comes from: the \\domain region's, or those of the
+        fluid and wall regions and of the padding 2h + layers*dx."""
+        if self.domain is not None:
+            return tuple(self.regions[self.domain.name].values)
+        out: List[Value] = []
+        for name in [self.fluid.name] + [w.name for w in self.walls]:
+            out += self.regions[name].values
+        for v in (h, dx, layers):
+            out += [w for w in v.written() if w not in out]
+        return tuple(out)
 
     def build_geometry(self, d: _RegionDraft) -> Optional[Geometry]:
         """The region's shape from its constraints, or None after reporting what is missing."""
@@ -662,8 +768,9 @@ class _Checker:
         if dx is None:
             return g
         if isinstance(g, Box):
+            # The solver's lround((hi - lo)/dx) points per axis (halves round up, unlike round()).
             thin = [(a, h - l) for a, l, h in zip(_AXES, g.lo, g.hi)
-                    if round((h - l) / dx.value) == 0]
+                    if (h - l) / dx.value < 0.5]
             empty = f"its {thin[0][0]} extent {_fmt(thin[0][1])}" if thin else None
         else:
             empty = f"its radius {_fmt(g.radius)}" if g.radius < dx.value / 2 else None
@@ -730,7 +837,8 @@ class _Checker:
             return None
         height = _height(fluid, dim)
         return Value(10 * math.sqrt(2 * gravity.value * height), None,
-                     f"10*sqrt(2*g*H_max), H_max = {_fmt(height)} m")
+                     f"10*sqrt(2*g*H_max), H_max = {_fmt(height)} m",
+                     inputs=(gravity, *self.regions[self.fluid.name].values))
 
     def check_domain(self, geometry, fluid, walls, h, dx, layers, dim) -> Optional[Box]:
         """The domain as written (checked to contain every region in use) or the default:

@@ -20,7 +20,7 @@ def snapshot_files(path: Path) -> List[Path]:
     if path.suffix == ".h5":
         return [path]
     files = sorted(folder.glob("*_[0-9][0-9][0-9][0-9][0-9].h5"),
-                   key=lambda p: int(re.search(r"_(\d+)\.h5$", p.name).group(1)))
+                   key=lambda p: int(re.search(r"_([0-9]+)\.h5$", p.name).group(1)))
     return files
 
 

@@ -63,20 +63,36 @@ class Region:
     shape: str          # the shape word as written: rectangle, box, line, circle, sphere
     geometry: Geometry
     span: Span          # the `\region{...}{...}` command
+    values: Tuple["Value", ...] = ()   # the numbers of its geometry, where each was written
 
 
 # --- physics ----------------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class Value:
-    """A number of the scene and where it came from: written in the scene, or a default."""
+    """A number of the scene and where it came from: written in the scene, or a default.
+
+    A default derived from other numbers lists them in `inputs` (the default spacing h/1.3 has
+    the smoothing length), so that a problem with a derived value can be reported at the
+    command that caused it (`written()`)."""
     value: float
     span: Optional[Span] = None   # None: a default
     note: str = ""                # for defaults: how it was derived, e.g. "h/1.3"
+    source: str = ""              # for written values: the command, e.g. "\\smoothing{0.02}"
+    inputs: Tuple["Value", ...] = ()
 
     @property
     def is_default(self) -> bool:
         return self.span is None
+
+    def written(self) -> Tuple["Value", ...]:
+        """The numbers written in the scene that this value is, or is derived from."""
+        if not self.is_default:
+            return (self,)
+        out: Tuple["Value", ...] = ()
+        for v in self.inputs:
+            out += tuple(w for w in v.written() if w not in out)
+        return out
 
 
 @dataclass(frozen=True)
@@ -104,6 +120,9 @@ class Scene:
     fluid: Fluid
     walls: Tuple[Wall, ...]       # in source order; may be empty
     domain: Box                   # particles leaving it are removed
+    domain_inputs: Tuple[Value, ...]  # the written numbers the domain comes from
+    domain_region: Optional[str]  # the \\domain region; None: the default padded box
+    domain_span: Optional[Span]   # where \\domain names it
     spacing: Value                # particle spacing dx [m]; default h/1.3
     sound_speed: Value            # c0 [m/s]; default 10*sqrt(2 g H_max)
     gravity: Value                # g [m/s^2], acting along -y (2D) or -z (3D); default 0

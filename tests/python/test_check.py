@@ -301,7 +301,7 @@ def test_unused_region_warns_but_compiles():
     ("\\density{1000}", "\\density{abc}", "expected a number, found 'abc'", 7, 10),
     ("\\density{1000}", "\\density{}", "expected a number, found nothing", 7, 9),
     ("\\density{1000}", "\\density{0x10}", "expected a number, found '0x10'", 7, 10),
-    ("\\density{1000}", "\\density{1e999}", "number 1e999 is too large", 7, 10),
+    ("\\density{1000}", "\\density{1e999}", "number 1e999 is too large: the largest a double holds is 1.798e+308", 7, 10),
     ("\\density{1000}", "\\density{nan}", "expected a number, found 'nan'", 7, 10),
     ("\\density{1000}", "\\density{0}", "the density must be greater than 0, found 0", 7, 10),
     ("\\density{1000}", "\\density{1, 2}", "expected a number, found '1, 2'", 7, 10),
