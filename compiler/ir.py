@@ -13,15 +13,39 @@ import json
 from dataclasses import dataclass
 from typing import Optional, Tuple, Union
 
+from .diagnostics import Span
+
 Number = Union[int, float]
 Vector = Tuple[float, ...]
 
 
 @dataclass(frozen=True)
+class Input:
+    """A number written in the scene that a value is derived from, and where it was written."""
+    text: str            # the command as written, e.g. "\\constraint{x}{0, 0.5}"
+    value: float
+    span: Span
+
+
+@dataclass(frozen=True)
 class Origin:
-    """Where a value comes from, for the comments of the generated code and for `--emit ir`."""
-    text: str            # e.g. "\\smoothing{0.02}" or "default: h/1.3"
+    """Where a value comes from, for the comments of the generated code and for `--emit ir`.
+
+    `inputs` are the written numbers it is derived from (a default spacing h/1.3: the smoothing
+    length), so that `quantities.check` can point at the command behind a value out of range."""
+    text: str            # e.g. "\\smoothing{0.02}" or "default h/1.3 (no \\spacing)"
     line: int = 0        # source line, 0 for defaults and derived values
+    inputs: Tuple[Input, ...] = ()
+    span: Optional[Span] = None      # the command itself, where the value is written or used
+    defined: Optional[Tuple[str, Span]] = None   # (region, its \\region command) if a region is used
+
+
+def merge_inputs(*origins: Origin) -> Tuple[Input, ...]:
+    """The inputs of several origins, each once, in order."""
+    out: Tuple[Input, ...] = ()
+    for o in origins:
+        out += tuple(i for i in o.inputs if i not in out)
+    return out
 
 
 @dataclass(frozen=True)
@@ -61,6 +85,28 @@ class Constant:
 
 
 @dataclass(frozen=True)
+class Sizes:
+    """What the solver will allocate, counted by mdslc from the lattice rules
+    (`lattice.py`, after include/mdsl/geometry.hpp). Floats: absurd scenes give inf."""
+    fluid_particles: float
+    wall_particles: Tuple[Tuple[str, float], ...]   # (wall region, particles), before merging
+    cells: Tuple[float, ...]                       # cells of the neighbour grid per axis
+    snapshots: float                               # end_time/output_every + 1
+    steps: float                                   # at least this many time steps
+
+    @property
+    def particles(self) -> float:
+        return self.fluid_particles + sum(n for _, n in self.wall_particles)
+
+    @property
+    def n_cells(self) -> float:
+        n = 1.0
+        for c in self.cells:
+            n *= c
+        return n
+
+
+@dataclass(frozen=True)
 class Program:
     name: str
     source_file: str
@@ -85,6 +131,7 @@ class Program:
     terms: Tuple[Term, ...]
     origins: Tuple[Tuple[str, Origin], ...] = ()  # where the scalar fields above came from
     constants: Tuple[Constant, ...] = ()  # filled by passes.fold_constants
+    sizes: Optional["Sizes"] = None       # filled by passes.count_particles
 
     # -- small queries the code generator and the tests use ---------------------------------
     def has_term(self, name: str) -> bool:

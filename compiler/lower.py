@@ -11,14 +11,30 @@ import math
 from typing import List, Optional, Tuple
 
 from . import ir
-from .diagnostics import DiagnosticSink
+from .diagnostics import DiagnosticSink, Note
 from .scene import Ball, Box, Scene, Segment, Value
 
 
-def _origin(name: str, value: Value) -> ir.Origin:
+def _input(v: Value) -> ir.Input:
+    return ir.Input(v.source, v.value, v.span)
+
+
+def _origin(command: str, value: Value) -> ir.Origin:
+    """Where a scene value comes from: `\\smoothing{0.02}` at its line, or the default and the
+    command that would set it: `default h/1.3 (no \\spacing)`, `default 0.2 (no \\parameter{cfl})`."""
+    inputs = tuple(_input(w) for w in value.written())
     if value.is_default:
-        return ir.Origin(f"default: {value.note}" if value.note else f"default of \\{name}")
-    return ir.Origin(f"\\{name}{{{_fmt(value.value)}}}", value.span.line)
+        return ir.Origin(f"default {value.note or _fmt(value.value)} (no \\{command})", 0, inputs)
+    text = value.source or f"\\{command}{{{_fmt(value.value)}}}"
+    return ir.Origin(text, value.span.line, inputs, value.span)
+
+
+def _defined_here(region) -> Note:
+    return Note(f"region '{region.name}' defined here", region.span)
+
+
+def _region_inputs(scene: Scene, name: str) -> Tuple[ir.Input, ...]:
+    return tuple(_input(v) for v in scene.region(name).values)
 
 
 def _fmt(x: float) -> str:
@@ -45,7 +61,8 @@ def _away_side(normal: Tuple[float, ...], point_on_wall, fluid_centre) -> Option
     """The unit normal of a flat wall that points away from the fluid, or None if the fluid's
     centre lies in the wall's plane (then the side is ambiguous)."""
     s = sum(n * (c - p) for n, c, p in zip(normal, fluid_centre, point_on_wall))
-    if abs(s) < 1e-12:
+    scale = max(abs(c - p) for c, p in zip(fluid_centre, point_on_wall))
+    if not abs(s) > 1e-12 * scale:       # relative: a scene in micrometres is no different
         return None
     return tuple((-n if s > 0 else n) + 0.0 for n in normal)  # + 0.0: no negative zeros
 
@@ -61,14 +78,19 @@ def _wall_source(scene: Scene, wall, fluid_centre, sink: DiagnosticSink) -> Opti
     half = 0.5 * scene.spacing.value
     region = scene.region(wall.region)
     g = region.geometry
-    origin = ir.Origin(f"\\boundary{{{wall.region}}}", wall.span.line)
+    origin = ir.Origin(f"\\boundary{{{wall.region}}}", wall.span.line,
+                       _region_inputs(scene, wall.region)
+                       + _origin("spacing", scene.spacing).inputs
+                       + tuple(i for i in _origin("parameter{layers}", scene.layers).inputs),
+                       wall.span, (region.name, region.span))
     if isinstance(g, Segment):
         dx, dy = g.b[0] - g.a[0], g.b[1] - g.a[1]
         length = math.hypot(dx, dy)
         away = _away_side((-dy / length, dx / length), g.a, fluid_centre)
         if away is None:
             sink.error(f"cannot tell on which side of wall '{wall.region}' the fluid is",
-                       wall.span, notes=["the centre of the fluid region lies on the wall's line"],
+                       wall.span, notes=["the centre of the fluid region lies on the wall's line",
+                                         _defined_here(region)],
                        helps=["move the wall or the fluid so that the fluid is on one side of it"])
             return None
         t = (dx / length, dy / length)
@@ -93,7 +115,8 @@ def _wall_source(scene: Scene, wall, fluid_centre, sink: DiagnosticSink) -> Opti
     away = _away_side(normal, g.lo, fluid_centre)
     if away is None:
         sink.error(f"cannot tell on which side of wall '{wall.region}' the fluid is",
-                   wall.span, notes=["the centre of the fluid region lies in the wall's plane"])
+                   wall.span, notes=["the centre of the fluid region lies in the wall's plane",
+                                     _defined_here(region)])
         return None
     lo = tuple(l + half * n - (0.0 if d == flat[0] else half)
                for d, (l, n) in enumerate(zip(g.lo, away)))
@@ -103,51 +126,12 @@ def _wall_source(scene: Scene, wall, fluid_centre, sink: DiagnosticSink) -> Opti
                              (("lo", lo), ("hi", hi), ("away", away)), origin)
 
 
-def _wall_extent(source: ir.ParticleSource, dx: float, layers: int):
-    """Bounding box of the particles a wall generator makes (flat walls: all their rows)."""
-    args = dict(source.args)
-    reach = (layers - 1) * dx
-    if source.generator == "wall_segment":
-        a, b, away = args["a"], args["b"], args["away"]
-        length = math.dist(a, b)
-        t = tuple((q - p) / length for p, q in zip(a, b))
-        corners = [tuple(p + s * reach * u + reach * n for p, u, n in zip(end, t, away))
-                   for end, s in ((a, -1), (b, 1))] + [a, b]
-    elif source.generator == "wall_flat_box":
-        lo, hi, away = args["lo"], args["hi"], args["away"]
-        corners = [tuple(x + reach * n for x, n in zip(lo, away)), lo, hi,
-                   tuple(x + reach * n for x, n in zip(hi, away))]
-        grow = [0.0 if n != 0 else reach for n in away]
-        corners += [tuple(x - g for x, g in zip(lo, grow)), tuple(x + g for x, g in zip(hi, grow))]
-    elif source.generator == "wall_solid_ball":
-        c, r = args["center"], args["radius"]
-        corners = [tuple(x - r for x in c), tuple(x + r for x in c)]
-    else:
-        corners = [args["lo"], args["hi"]]
-    lo = tuple(min(p[d] for p in corners) for d in range(len(corners[0])))
-    hi = tuple(max(p[d] for p in corners) for d in range(len(corners[0])))
-    return lo, hi
-
-
-def _check_room(scene: Scene, wall, source: ir.ParticleSource, sink: DiagnosticSink) -> None:
-    """Every wall particle must start inside the domain, or it would be dropped at once."""
-    lo, hi = _wall_extent(source, scene.spacing.value, int(scene.layers.value))
-    d_lo, d_hi = scene.domain.lo, scene.domain.hi
-    for d, axis in enumerate("xyz"[: scene.dim]):
-        if lo[d] < d_lo[d] or hi[d] >= d_hi[d]:
-            sink.error(f"the particles of wall '{wall.region}' reach outside the domain along {axis}",
-                       wall.span,
-                       notes=[f"its {scene.layers.value:g} rows of particles span {axis} from "
-                              f"{lo[d]:g} to {hi[d]:g}; the domain spans {d_lo[d]:g} to {d_hi[d]:g}"],
-                       helps=["enlarge the \\domain region (or leave \\domain out: the default "
-                              "leaves room for the walls)"])
-            return
-
-
 def _fluid_source(scene: Scene) -> ir.ParticleSource:
     region = scene.region(scene.fluid.region)
     g = region.geometry
-    origin = ir.Origin(f"\\fluid{{{scene.fluid.name}}}{{{scene.fluid.region}}}", scene.fluid.span.line)
+    origin = ir.Origin(f"\\fluid{{{scene.fluid.name}}}{{{scene.fluid.region}}}", scene.fluid.span.line,
+                       _region_inputs(scene, region.name) + _origin("spacing", scene.spacing).inputs,
+                       scene.fluid.span, (region.name, region.span))
     if isinstance(g, Ball):
         return ir.ParticleSource(region.name, "fluid", "fill_ball",
                                  (("center", g.center), ("radius", g.radius)), origin)
@@ -166,7 +150,6 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         source = _wall_source(scene, wall, centre, sink)
         if source is not None:
             sources.append(source)
-            _check_room(scene, wall, source, sink)
     if sink.errors:
         return None
 
@@ -199,6 +182,17 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
     )
     if fluid.viscosity is not None:
         origins += (("viscosity", _origin("viscosity", fluid.viscosity)),)
+    domain_inputs = tuple(_input(v) for v in scene.domain_inputs)
+    if scene.domain_region is not None:
+        r = scene.region(scene.domain_region)
+        domain = ir.Origin(f"\\domain{{{r.name}}}", scene.domain_span.line, domain_inputs,
+                           scene.domain_span, (r.name, r.span))
+    else:
+        domain = ir.Origin("default: the box around fluid and walls, padded by 2h + layers*dx "
+                           "and by H_max on top (no \\domain)", 0, domain_inputs)
+    origins += (("domain", domain),
+                ("fluid_top", ir.Origin(f"top of fluid region '{fluid.region}': the free surface "
+                                        "at t = 0", 0, _region_inputs(scene, fluid.region))))
     return ir.Program(
         name=scene.name,
         source_file=scene.source_file,

@@ -8,14 +8,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Tuple
 
-from . import check, codegen, ir, lower, parser, passes
-from .diagnostics import Diagnostic, DiagnosticSink
+from . import check, codegen, ir, lower, parser, passes, quantities
+from .diagnostics import DEFAULT_MAX_ERRORS, Diagnostic, DiagnosticSink
+from .limits import Limits
 from .scene import Scene
 
 #: The IR passes, in the order they run; each is a pure function Program -> Program.
 PASSES: Tuple[Callable[[ir.Program], ir.Program], ...] = (
     passes.prune_unused_terms,   # [Program with every term] -> [Program with the scene's terms]
     passes.fold_constants,       # [Program] -> [Program with its constexpr table]
+    passes.count_particles,      # [Program] -> [Program with its particle and cell counts]
 )
 
 
@@ -36,21 +38,25 @@ def front_end(text: str, file: str, sink: DiagnosticSink) -> Scene:
     return scene
 
 
-def compile_program(text: str, file: str) -> Compiled:
+def compile_program(text: str, file: str, *, limits: Limits = Limits(),
+                    max_errors: int = DEFAULT_MAX_ERRORS) -> Compiled:
     """Source text -> folded IR Program."""
-    sink = DiagnosticSink()
+    sink = DiagnosticSink(max_errors=max_errors)
     scene = front_end(text, file, sink)
     program = lower.lower(scene, sink)         # [Scene] -> [Program with every term of the method]
     sink.raise_if_errors()
     assert program is not None
     for run_pass in PASSES:                    # [Program] -> [Program], see PASSES
         program = run_pass(program)
+    quantities.check(program, limits, sink)    # [Program] -> [its derived numbers, or errors]
+    sink.raise_if_errors()
     warnings = tuple(d for d in sink.items if d.severity == "warning")
     return Compiled(scene, program, warnings)
 
 
-def compile_to_cpp(text: str, file: str) -> Tuple[str, Compiled]:
+def compile_to_cpp(text: str, file: str, *, limits: Limits = Limits(),
+                   max_errors: int = DEFAULT_MAX_ERRORS) -> Tuple[str, Compiled]:
     """Source text -> C++ solver source."""
-    compiled = compile_program(text, file)
+    compiled = compile_program(text, file, limits=limits, max_errors=max_errors)
     return codegen.render(compiled.program), compiled   # [Program] -> [C++ text]
 

@@ -1,0 +1,424 @@
+"""Every derived quantity of a scene, checked in one place before any C++ is written.
+
+A scene's numbers are each fine on their own (check.py sees to that) and can still make a solver
+that does not compile or never ends: `\\smoothing{1e-200}` gives a kernel normalisation 7/(4 pi h^2)
+that overflows to inf (g++: "not a constant expression"), `\\density{1e-320}` a particle mass of 0
+(a time step of 0, forever), `\\output{1e-300}` a snapshot every 1e-300 s, a far wall a cell grid
+of 10^9 cells. This stage runs after the passes and checks, for the solver's floating-point type:
+
+1. every constant of the program (so a constant added to `passes.fold_constants` is covered
+   without touching this file), and what the runtime headers compute from them in constexpr
+   (`_RUNTIME`, mirrored from include/mdsl/models/*.hpp): finite, and nonzero ones normal;
+2. that positions can resolve the spacing;
+3. the sizes of `passes.count_particles` against `Limits` (particles, cells) and the fixed caps
+   (snapshots, time steps);
+4. then, for a scene that passed those: the wall particles lie in the domain, the start state
+   passes the solver's density guard, and the grid is not mostly empty (a warning).
+
+Each error is reported at the command behind the quantity: of the written numbers it is derived
+from (its origin's inputs), the one of the most extreme magnitude, with the others in a note.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
+
+from . import ir, lattice
+from .diagnostics import DiagnosticSink, Note, Span
+from .limits import HARD_MAX_CELLS, HARD_MAX_PARTICLES, MAX_SNAPSHOTS, MAX_STEPS, Limits
+
+
+@dataclass(frozen=True)
+class Real:
+    """The range of the solver's `real` (include/mdsl/config.hpp, MDSL_REAL)."""
+    name: str
+    max: float          # largest finite value
+    min: float          # smallest normal positive value
+    eps: float          # spacing of the numbers just above 1
+
+
+REALS = {
+    "double": Real("double", sys.float_info.max, sys.float_info.min, sys.float_info.epsilon),
+    "float": Real("float", 3.4028234663852886e38, 1.1754943508222875e-38, 2.0 ** -23),
+}
+INT_MAX = 2 ** 31 - 1
+
+#: Constants that may be 0 (coordinates and the gravity vector); every other one must not be,
+#: so a new constant is checked as strictly as the others until it is listed here.
+_MAY_BE_ZERO = {"fluid_top", "domain_lo", "domain_hi", "gravity"}
+#: A position's rounding step must stay below this fraction of dx.
+_RESOLUTION = 0.01
+#: The solver's density guard (include/mdsl/solver_support.hpp, `healthy`).
+_GUARD = (0.5, 2.0)
+#: Warn when the grid has this many times more cells than there are particles (and at least
+#: _SPARSE_MIN cells): each step visits every cell, so the empty ones cost as much as the work.
+_SPARSE_RATIO = 20.0
+_SPARSE_MIN = 100_000
+
+
+def _ratio(a: float, b: float) -> float:
+    try:
+        return a / b
+    except ZeroDivisionError:
+        return math.inf if a != 0 else math.nan
+
+
+# What the runtime computes from the constants when the solver is compiled, in the order of the
+# C++ operations (so Python's double arithmetic gives the same result as the compiler's):
+# (name, description, formula of the constants, dimension and kernel, the constants it uses).
+_PI = math.pi
+
+
+def _normalisation(h: float, dim: int, kernel: str) -> float:
+    """`normalisation(h)` of include/mdsl/models/Kernel_*.hpp."""
+    if kernel == "wendland_c2":
+        return _ratio(7.0, 4.0 * _PI * h * h) if dim == 2 else _ratio(21.0, 16.0 * _PI * h * h * h)
+    return _ratio(10.0, 7.0 * _PI * h * h) if dim == 2 else _ratio(1.0, _PI * h * h * h)
+
+
+def _gradient_factor(h: float, dim: int, kernel: str) -> float:
+    """`f_coef_` of the kernels: -5 alpha/h^2 (Wendland), sigma/h^2 (cubic spline)."""
+    scale = -5.0 if kernel == "wendland_c2" else 1.0
+    return _ratio(scale * _normalisation(h, dim, kernel), h * h)
+
+
+_Formula = Callable[[Dict[str, object], int, str], float]
+_RUNTIME: Tuple[Tuple[str, _Formula, Tuple[str, ...]], ...] = (
+    ("h^2 in the kernel constants", lambda c, d, k: c["h"] * c["h"], ("h",)),
+    ("h^3 in the kernel constants", lambda c, d, k: c["h"] * c["h"] * c["h"] if d == 3 else 1.0,
+     ("h",)),
+    ("1/h in the kernel", lambda c, d, k: _ratio(1.0, c["h"]), ("h",)),
+    ("the kernel normalisation", lambda c, d, k: _normalisation(c["h"], d, k), ("h",)),
+    ("the kernel gradient factor (normalisation/h^2)",
+     lambda c, d, k: _gradient_factor(c["h"], d, k), ("h",)),
+    ("support2 = support^2, the squared neighbour radius",
+     lambda c, d, k: c["support"] * c["support"], ("support",)),
+    ("the equation of state's B = rho0*c0*c0/7",
+     lambda c, d, k: c["rho0"] * c["c0"] * c["c0"] / 7.0, ("rho0", "c0")),
+)
+
+
+@dataclass(frozen=True)
+class _Problem:
+    message: str
+    inputs: Tuple[ir.Input, ...]
+    notes: Tuple[object, ...] = ()
+    helps: Tuple[str, ...] = ()
+    span: Optional[Span] = None          # where to report it; None: the most extreme input
+    origin: Optional[ir.Origin] = None   # for "region 'x' defined here"
+
+
+def check(program: ir.Program, limits: Limits, sink: DiagnosticSink) -> None:
+    """Report every derived quantity of `program` that the solver cannot work with."""
+    real = REALS[limits.precision]
+    problems = _numbers(program, real)
+    if not problems:
+        problems = _resolution(program, real)
+    if not problems:
+        problems = _sizes(program, limits)
+    if not problems:
+        problems = _room(program) + _start_state(program)
+        if not problems:
+            _sparse_grid(program, sink)
+    _report(problems, sink)
+
+
+# --- 1. numbers ----------------------------------------------------------------------------------
+
+def _range_problem(what: str, value: float, real: Real, may_be_zero: bool) -> Optional[str]:
+    """Why `value` cannot be a `real` constant, or None."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return None
+    if math.isnan(value):
+        return f"{what} is not a number (nan)"
+    a = abs(value)
+    if a > real.max:
+        return f"{what} is too large for {real.name}: {value:.4g} (at most {real.max:.4g})"
+    if a == 0 and not may_be_zero:
+        return f"{what} is 0 in {real.name} arithmetic (it underflowed)"
+    if 0 < a < real.min and not may_be_zero:
+        return f"{what} is too small for {real.name}: {value:.4g} (at least {real.min:.4g})"
+    return None
+
+
+def _numbers(program: ir.Program, real: Real) -> List[_Problem]:
+    out: List[_Problem] = []
+    values: Dict[str, object] = {}
+    for c in program.constants:
+        values[c.name] = c.value
+        what = f"constant '{c.name}' ({c.origin.text})"
+        if c.kind == "int":
+            if not -INT_MAX <= c.value <= INT_MAX:
+                out.append(_Problem(f"{what} is {c.value}, more than an int holds ({INT_MAX})",
+                                    c.origin.inputs))
+            continue
+        for x in (c.value if isinstance(c.value, tuple) else (c.value,)):
+            why = _range_problem(what, float(x), real, c.name in _MAY_BE_ZERO)
+            if why:
+                out.append(_Problem(why, c.origin.inputs, helps=_precision_help(x, real)))
+                break
+    if out:
+        return out
+    origins = {c.name: c.origin for c in program.constants}
+    for what, formula, uses in _RUNTIME:
+        if not all(u in values for u in uses):
+            continue
+        try:
+            x = formula(values, program.dim, program.kernel)
+        except OverflowError:
+            x = math.inf
+        why = _range_problem(what, x, real, False)
+        if why:
+            out.append(_Problem(why, ir.merge_inputs(*(origins[u] for u in uses)),
+                                notes=(f"the solver computes it from {', '.join(uses)} when it "
+                                       "is compiled",),
+                                helps=_precision_help(x, real)))
+    return out
+
+
+def _precision_help(x: float, real: Real) -> Tuple[str, ...]:
+    double = REALS["double"]
+    if real.name != "double" and math.isfinite(x) and double.min <= abs(x) <= double.max:
+        return (f"it fits a double: a solver in {real.name} cannot hold this scene's numbers; "
+                "use --precision double",)
+    return ("check the numbers it is computed from (SI units: metres, seconds, kilograms)",)
+
+
+# --- 2. resolution -------------------------------------------------------------------------------
+
+def _resolution(program: ir.Program, real: Real) -> List[_Problem]:
+    far = max(abs(x) for x in program.domain_lo + program.domain_hi)
+    step = far * real.eps
+    if step <= _RESOLUTION * program.spacing:
+        return []
+    dom = program.origin_of("domain")
+    return [_Problem(
+        f"positions of up to {far:.4g} m cannot resolve the spacing dx = {program.spacing:.4g} m "
+        f"in {real.name}: numbers that large are {step:.3g} m apart",
+        dom.inputs + program.origin_of("spacing").inputs,
+        notes=(f"the domain reaches {far:.4g} m from the origin; a position must be held to "
+               f"{_RESOLUTION:g} dx or better",),
+        helps=("move the scene near the origin, or use a larger \\spacing"
+               + (", or --precision double" if real.name != "double" else ""),))]
+
+
+# --- 3. sizes ------------------------------------------------------------------------------------
+
+def _fmt_count(n: float) -> str:
+    return f"{n:,.0f}".replace(",", " ") if n < 1e15 else f"{n:.3g}"
+
+
+def _sizes(program: ir.Program, limits: Limits) -> List[_Problem]:
+    s = program.sizes
+    out: List[_Problem] = []
+    total = s.particles
+    limit = min(limits.max_particles or HARD_MAX_PARTICLES, HARD_MAX_PARTICLES)
+    if not total <= limit:
+        counts = [(src, lattice.count(src, program.spacing, program.layers))
+                  for src in program.sources]
+        src, _ = max(counts, key=lambda t: t[1] if math.isfinite(t[1]) else math.inf)
+        hard = limit == HARD_MAX_PARTICLES and not (limits.max_particles or 0) < HARD_MAX_PARTICLES
+        per = 4 * program.dim + 9
+        gb = total * (per * (8 if limits.precision == "double" else 4) + 18) / 1e9
+        out.append(_Problem(
+            f"the scene needs {_fmt_count(total)} particles, more than "
+            + (f"the solver can index ({_fmt_count(HARD_MAX_PARTICLES)})" if hard else
+               f"the limit of {_fmt_count(limit)} (--max-particles)"),
+            src.origin.inputs, span=src.origin.span, origin=src.origin,
+            notes=tuple(f"{'fluid' if c.role == 'fluid' else 'wall'} region '{c.region}': "
+                        f"{_fmt_count(n)} particles" for c, n in counts)
+            + (f"at dx = {program.spacing:.4g} m, with {program.layers} wall layers; "
+               f"about {gb:.3g} GB of memory",),
+            helps=(("use a larger \\spacing (or \\smoothing)",) if hard else
+                   (f"raise the limit with --max-particles {_fmt_count(_round_up(total))} if "
+                    "the machine has the memory, or use a larger \\spacing (or \\smoothing)",))))
+    cells = s.n_cells
+    limit = min(limits.max_cells or HARD_MAX_CELLS, HARD_MAX_CELLS)
+    if not cells <= limit:
+        hard = limit == HARD_MAX_CELLS and not (limits.max_cells or 0) < HARD_MAX_CELLS
+        span, origin, inputs, why = _stretcher(program)
+        out.append(_Problem(
+            f"the neighbour grid needs {_fmt_count(cells)} cells "
+            f"({' x '.join(_fmt_count(c) for c in s.cells)} of side 2h = "
+            f"{2 * program.smoothing_length:.4g} m), more than "
+            + (f"the solver can index ({_fmt_count(HARD_MAX_CELLS)})" if hard else
+               f"the limit of {_fmt_count(limit)} (--max-cells)"),
+            inputs, span=span, origin=origin,
+            notes=(_domain_note(program), why),
+            helps=(("make the domain smaller, or use a larger \\smoothing",) if hard else
+                   (f"raise the limit with --max-cells {_fmt_count(_round_up(cells))}, or make "
+                    "the domain smaller, or use a larger \\smoothing",))))
+    end, every = program.origin_of("end_time"), program.origin_of("output_every")
+    if not s.snapshots <= MAX_SNAPSHOTS:
+        written = every if every.inputs else end
+        out.append(_Problem(
+            f"the run would write {_fmt_count(s.snapshots)} snapshots (end time "
+            f"{program.end_time:.4g} s, one every {program.output_every:.4g} s), more than "
+            f"{_fmt_count(MAX_SNAPSHOTS)}", written.inputs or every.inputs,
+            helps=("use a larger \\output interval (the solver's --every can change it for "
+                   "one run)",)))
+    elif not s.steps <= MAX_STEPS:
+        fields = ("end_time", "smoothing_length", "sound_speed", "cfl", "viscosity", "rho0")
+        out.append(_Problem(
+            f"the run would take at least {_fmt_count(s.steps)} time steps of at most "
+            f"{program.end_time / s.steps:.3g} s to reach the end time {program.end_time:.4g} s"
+            f", more than {_fmt_count(MAX_STEPS)}",
+            ir.merge_inputs(*(program.origin_of(f) for f in fields)),
+            notes=("the time step is at most cfl * h/c0 (and the viscous limit "
+                   "0.125 h^2 rho0/mu)",),
+            helps=("check \\endtime, \\soundspeed and \\smoothing",)))
+    return out
+
+
+def _round_up(n: float) -> float:
+    """A round number above n, for a suggested limit."""
+    if not math.isfinite(n):
+        return n
+    scale = 10 ** max(0, int(math.log10(max(n, 1))) - 1)
+    return math.ceil(n / scale) * scale
+
+
+def _domain_note(program: ir.Program) -> str:
+    axes = "xyz"
+    spans = ", ".join(f"{axes[d]} {lo:.4g} to {hi:.4g}"
+                      for d, (lo, hi) in enumerate(zip(program.domain_lo, program.domain_hi)))
+    return f"the domain spans {spans}"
+
+
+def _stretcher(program: ir.Program):
+    """(span, origin, inputs, note) of what made the domain large: the \\domain itself, or the
+    fluid or wall region reaching farthest beyond the fluid."""
+    dom = program.origin_of("domain")
+    if dom.span is not None:
+        return dom.span, dom, dom.inputs, f"the domain is {dom.text}"
+    fluid = next(s for s in program.sources if s.role == "fluid")
+    f_lo, f_hi = lattice.extent(fluid, program.spacing, program.layers)
+    best, reach = fluid, 0.0
+    for src in program.sources:
+        lo, hi = lattice.extent(src, program.spacing, program.layers)
+        r = max(max(fl - l for fl, l in zip(f_lo, lo)), max(h - fh for fh, h in zip(f_hi, hi)))
+        if r > reach:
+            best, reach = src, r
+    if best is fluid:
+        why = f"the fluid region '{fluid.region}' itself is that large"
+    else:
+        why = (f"wall '{best.region}' reaches {reach:.4g} m beyond the fluid region "
+               f"'{fluid.region}', and the domain is the box around fluid and walls")
+    return best.origin.span, best.origin, best.origin.inputs, why
+
+
+# --- 4. room, start state, sparse grid -----------------------------------------------------------
+
+def _room(program: ir.Program) -> List[_Problem]:
+    """Every wall particle must start inside the domain, or it would be dropped at once."""
+    out = []
+    d_lo, d_hi = program.domain_lo, program.domain_hi
+    for src in program.sources:
+        if src.role != "wall":
+            continue
+        lo, hi = lattice.extent(src, program.spacing, program.layers)
+        for d, axis in enumerate("xyz"[: program.dim]):
+            if lo[d] < d_lo[d] or hi[d] >= d_hi[d]:
+                out.append(_Problem(
+                    f"the particles of wall '{src.region}' reach outside the domain along {axis}",
+                    src.origin.inputs, span=src.origin.span, origin=src.origin,
+                    notes=(f"its {program.layers} rows of particles span {axis} from {lo[d]:g} "
+                           f"to {hi[d]:g}; the domain spans {d_lo[d]:g} to {d_hi[d]:g}",),
+                    helps=("enlarge the \\domain region (or leave \\domain out: the default "
+                           "leaves room for the walls)",)))
+                break
+    return out
+
+
+def _start_state(program: ir.Program) -> List[_Problem]:
+    """The hydrostatic start: the deepest fluid particle's density must pass the guard."""
+    g = max((abs(x) for x in program.gravity), default=0.0)
+    if g == 0:
+        return []
+    fluid = next(s for s in program.sources if s.role == "fluid")
+    lo, _ = lattice.extent(fluid, program.spacing, program.layers)
+    depth = max(0.0, program.fluid_top - (lo[program.dim - 1] + 0.5 * program.spacing))
+    c0 = program.sound_speed
+    x = 7.0 * g * depth / (c0 * c0) + 1.0        # (rho/rho0)^7 = 1 + rho0 g H / B, B = rho0 c0^2/7
+    ratio = x ** (1.0 / 7.0)
+    if ratio <= _GUARD[1]:
+        return []
+    sound = program.origin_of("sound_speed")
+    c_min = math.sqrt(7.0 * g * depth / (_GUARD[1] ** 7 - 1.0))
+    return [_Problem(
+        f"the fluid starts outside the solver's density guard: the hydrostatic density at its "
+        f"bottom, {depth:.4g} m deep, is {ratio:.3g} rho0 (allowed {_GUARD[0]:g} to {_GUARD[1]:g})",
+        sound.inputs or ir.merge_inputs(sound, program.origin_of("gravity")),
+        span=sound.span,
+        notes=(f"Tait: p = B((rho/rho0)^7 - 1) with B = rho0 c0^2/7, so the pressure rho0 g H "
+               f"needs rho/rho0 = (1 + 7 g H/c0^2)^(1/7); c0 = {c0:.4g} m/s, g = {g:.4g} m/s^2",),
+        helps=(f"a speed of sound of at least {c_min:.3g} m/s starts within the guard; "
+               f"10*sqrt(2 g H) = {10 * math.sqrt(2 * g * depth):.3g} m/s (the default, without "
+               "\\soundspeed) keeps density variations near 1%",))]
+
+
+def _sparse_grid(program: ir.Program, sink: DiagnosticSink) -> None:
+    s = program.sizes
+    cells, particles = s.n_cells, s.particles
+    if not (cells > _SPARSE_RATIO * particles and cells > _SPARSE_MIN):
+        return
+    span, origin, inputs, why = _stretcher(program)
+    span = span or _extreme(inputs)
+    sink.warning(
+        f"the neighbour grid has {_fmt_count(cells)} cells for {_fmt_count(particles)} "
+        f"particles: every step visits each cell, so the empty ones cost "
+        f"{cells / particles:.3g} times the work of the particles", span,
+        notes=(why, _domain_note(program)) + _defined(origin),
+        helps=("give a \\domain just around where the fluid can go, or shorten the wall",))
+
+
+# --- reporting -----------------------------------------------------------------------------------
+
+def _magnitude(i: ir.Input) -> float:
+    return abs(math.log10(abs(i.value))) if i.value != 0 else 0.0
+
+
+def _extreme(inputs: Sequence[ir.Input]) -> Optional[Span]:
+    """The span of the input of the most extreme magnitude: the likely culprit."""
+    if not inputs:
+        return None
+    return max(inputs, key=_magnitude).span
+
+
+def _describe(inputs: Sequence[ir.Input]) -> str:
+    """'\\density{1000} at line 15, \\constraint{y}{0, 1} at line 6': each command once."""
+    seen: List[Tuple[str, int]] = []
+    for i in inputs:
+        key = (i.text or "a number", i.span.line)
+        if key not in seen:
+            seen.append(key)
+    shown = [f"{text} at line {line}" for text, line in seen[:6]]
+    return ", ".join(shown) + (f" and {len(seen) - 6} more" if len(seen) > 6 else "")
+
+
+def _defined(origin: Optional[ir.Origin]) -> Tuple[Note, ...]:
+    if origin is None or origin.defined is None:
+        return ()
+    name, span = origin.defined
+    return (Note(f"region '{name}' defined here", span),)
+
+
+def _report(problems: Sequence[_Problem], sink: DiagnosticSink) -> None:
+    """One error per place: problems at the same span become one error with the others noted."""
+    by_span: Dict[Optional[Span], List[_Problem]] = {}
+    for p in problems:
+        by_span.setdefault(p.span or _extreme(p.inputs), []).append(p)
+    for span, group in by_span.items():
+        first = group[0]
+        notes: List[object] = list(first.notes)
+        others = [i for i in first.inputs if i.span != span]
+        here = [i for i in first.inputs if i.span == span]
+        if others and first.span is None:   # the caret is on one input: name the others
+            notes.append("it is computed from " + _describe(here + others))
+        if len(group) > 1:
+            notes.append("the same numbers also make: " + "; ".join(
+                p.message for p in group[1:4]) + ("; ..." if len(group) > 4 else ""))
+        notes.extend(_defined(first.origin))
+        sink.error(first.message, span, notes=notes, helps=first.helps)
