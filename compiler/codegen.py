@@ -3,15 +3,28 @@
 Every expression is printed here, in Python; the templates receive finished strings and only
 lay them out with loops and ifs (SymForce's rule: no physics decided inside a template).
 The output is deterministic: the same scene always gives the same bytes.
+
+Text from the user reaches the C++ only through the printers below, never pasted raw: a string
+(the scene's path) as a C++ string literal (`cpp_string_literal`), text in a comment quoted so
+that no character of it can end the comment (`cpp_comment_quote`), and names only once checked
+to be identifiers (`_identifier`). A path like `x";std::system("...");"` stays a path.
 """
 from __future__ import annotations
 
+import math
+import re
 from typing import Dict, List
 
 import jinja2
 
 from . import ir, resources
 from ._version import __version__
+
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+# Characters a C++ string literal may hold as they are: printable ASCII but for '"', '\\' and
+# '?' ('??/' would be a trigraph for a backslash in a compiler that still reads trigraphs).
+_PLAIN = set(chr(c) for c in range(0x20, 0x7F)) - {'"', "\\", "?"}
+_SHORT_ESCAPES = {"\n": "\\n", "\t": "\\t", '"': '\\"', "\\": "\\\\", "?": "\\?"}
 
 #: The stages of a generated solver, in the order they run in a time step (one template each).
 STAGES = ("particles", "neighbours", "rates", "integrate", "output")
@@ -52,12 +65,67 @@ def cpp_number(value) -> str:
     return text
 
 
+def cpp_string_literal(text: str) -> str:
+    """`text` as a C++ string literal holding exactly its bytes (UTF-8; a file name that was
+    not UTF-8 keeps its original bytes, which Python holds as surrogate escapes).
+
+    Anything but plain printable ASCII becomes an escape; bytes become three-digit octal escapes,
+    which end after three digits (a hex escape `\\x..` would swallow the digits after it)."""
+    out = ['"']
+    for ch in text:
+        if ch in _PLAIN:
+            out.append(ch)
+        elif ch in _SHORT_ESCAPES:
+            out.append(_SHORT_ESCAPES[ch])
+        else:
+            out.extend(f"\\{b:03o}" for b in ch.encode("utf-8", "surrogateescape"))
+    out.append('"')
+    return "".join(out)
+
+
+def cpp_comment_quote(text: str) -> str:
+    """`text` in single quotes, safe inside a `//` comment: a newline, carriage return or other
+    control character (which would end the comment or hide the rest of the line), a quote and a
+    backslash are escaped, so nothing of `text` can leave the comment; the closing quote means
+    the comment never ends in a backslash (which would continue it onto the next line)."""
+    out = ["'"]
+    for ch in text:
+        if ch in ("'", "\\"):
+            out.append("\\" + ch)
+        elif ch.isprintable() and not (0xD800 <= ord(ch) <= 0xDFFF):
+            out.append(ch)
+        elif ch == "\n":
+            out.append("\\n")
+        elif ord(ch) < 0x100:
+            out.append(f"\\x{ord(ch):02x}")
+        else:
+            out.append(f"\\u{ord(ch):04x}" if ord(ch) < 0x10000 else f"\\U{ord(ch):08x}")
+    out.append("'")
+    return "".join(out)
+
+
+def _identifier(name: str, what: str) -> str:
+    """A name that reaches C++ code or comments unquoted: check.py allows only identifiers, and
+    this refuses (as a bug) anything else that got this far."""
+    if not _IDENTIFIER.match(name):
+        raise ValueError(f"{what} {name!r} is not an identifier; check.py should have refused it")
+    return name
+
+
+def _comment_text(text: str) -> str:
+    """Text built by mdslc for a comment (origins, descriptions): only printable ASCII, which
+    the scene's checked names and numbers are; anything else would be a bug upstream."""
+    if not all(" " <= ch <= "~" for ch in text) or text.endswith("\\"):
+        raise ValueError(f"comment text {text!r} is not plain printable ASCII")
+    return text
+
+
 def cpp_vector(values) -> str:
     return "Vec(" + ", ".join(cpp_number(v) for v in values) + ")"
 
 
 def _comment(origin: ir.Origin) -> str:
-    return f"{origin.text} (line {origin.line})" if origin.line else origin.text
+    return _comment_text(f"{origin.text} (line {origin.line})" if origin.line else origin.text)
 
 
 def _constant_decl(c: ir.Constant) -> str:
@@ -83,7 +151,8 @@ def _source_call(src: ir.ParticleSource, dim: int) -> str:
 
 def _source_comment(src: ir.ParticleSource) -> str:
     what = "fluid" if src.role == "fluid" else "wall"
-    return f"{what} region '{src.region}': {_comment(src.origin)}"
+    return _comment_text(f"{what} region '{_identifier(src.region, 'region name')}': "
+                         f"{_comment(src.origin)}")
 
 
 def context(program: ir.Program) -> Dict[str, object]:
@@ -96,9 +165,12 @@ def context(program: ir.Program) -> Dict[str, object]:
     headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
     headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
                 "mdsl/solver_support.hpp"]
+    name = _identifier(program.name, "system name")
     return {
-        "name": program.name,
-        "source_file": program.source_file,
+        "name": name,
+        "source_file_literal": cpp_string_literal(program.source_file),
+        "source_file_comment": cpp_comment_quote(program.source_file),
+        "summary_lines": [_comment_text(line) for line in summary_lines(program)],
         "version": __version__,
         "stages": STAGES,
         "dim": program.dim,
@@ -139,3 +211,31 @@ def template_files() -> List[str]:
     """Every template file, for the depfile of `mdslc --depfile`."""
     base = resources.template_dir()
     return sorted(str(p) for p in base.rglob("*.j2"))
+
+
+def _count(n: float) -> str:
+    """1234567 -> '1 234 567' (a thin-space-free thousands separator every reader parses)."""
+    return f"{n:,.0f}".replace(",", " ") if math.isfinite(n) else str(n)
+
+
+def summary_lines(program: ir.Program) -> List[str]:
+    """What the solver will hold and do, one line each (for `mdslc -v` and the generated
+    header), from `passes.count_particles`."""
+    s = program.sizes
+    if s is None:
+        return []
+    walls = sum(n for _, n in s.wall_particles)
+    n_walls = len(s.wall_particles)
+    if n_walls == 0:
+        walls_text = ", no walls"
+    elif n_walls == 1:
+        walls_text = f" + {_count(walls)} wall ({program.layers} layers)"
+    else:
+        walls_text = (f" + at most {_count(walls)} wall ({n_walls} walls, {program.layers} layers;"
+                      " where walls meet, particles closer than dx/2 are merged)")
+    lines = [f"particles: {_count(s.fluid_particles)} fluid{walls_text}",
+             f"neighbour grid: {' x '.join(_count(c) for c in s.cells)} = {_count(s.n_cells)} "
+             f"cells of side 2h = {2 * program.smoothing_length:g} m or a little more",
+             f"time: at least {_count(s.steps)} steps to t = {program.end_time:g} s, "
+             f"{_count(s.snapshots)} snapshots"]
+    return lines

@@ -14,6 +14,10 @@
 //   - laminar viscosity (Morris, Fox & Zhu 1997)
 //   - gravity as a body acceleration
 // Walls: dynamic boundary particles (Crespo et al. 2007). Time integration: velocity Verlet.
+// Counted by mdslc from the lattice rules:
+//   particles: 1 000 fluid + at most 8 020 wall (5 walls, 3 layers; where walls meet, particles closer than dx/2 are merged)
+//   neighbour grid: 15 x 10 x 13 = 1 950 cells of side 2h = 0.052 m or a little more
+//   time: at least 381 steps to t = 0.1 s, 3 snapshots
 // ==================================================================================================
 #include <mdsl/config.hpp>
 #include <mdsl/models/Kernel_Wendland1995.hpp>
@@ -46,19 +50,19 @@ constexpr real dx = 0.02;  // \spacing{0.02} (line 38)
 constexpr real support = 0.052;  // kernel support radius 2h
 constexpr real mass = 0.008000000000000002;  // particle mass rho0*dx^3
 constexpr real rho0 = 1000.0;  // \density{1000} (line 35)
-constexpr real c0 = 19.809088823063014;  // default: 10*sqrt(2*g*H_max), H_max = 0.2 m
+constexpr real c0 = 19.809088823063014;  // default 10*sqrt(2*g*H_max), H_max = 0.2 m (no \soundspeed)
 constexpr real tait_B = 56057.14285714286;  // Tait stiffness B = rho0*c0^2/7
 constexpr real eta2 = 6.759999999999999e-06;  // 0.01 h^2, keeps 1/r^2 finite
-constexpr real cfl = 0.2;  // default: default
-constexpr int layers = 3;  // default: ceil(2h/dx)
+constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
+constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.01;  // wall particles closer than dx/2 to another are merged
-constexpr real fluid_top = 0.2;  // top of the fluid region: free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.11199999999999999, -0.11199999999999999, -0.11199999999999999};  // \domain or the scene's bounding box
-constexpr std::array<real, dim> domain_hi = {0.712, 0.412, 0.612};  // \domain or the scene's bounding box
+constexpr real fluid_top = 0.2;  // top of fluid region 'water_block': the free surface at t = 0
+constexpr std::array<real, dim> domain_lo = {-0.11199999999999999, -0.11199999999999999, -0.11199999999999999};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {0.712, 0.412, 0.612};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
 constexpr real end_time = 0.1;  // \endtime{0.1} (line 47)
 constexpr real output_every = 0.05;  // \output{0.05} (line 48)
 constexpr std::array<real, dim> gravity = {0.0, 0.0, -9.81};  // \parameter{g}{9.81} (line 46)
-constexpr real alpha = 0.01;  // default: default
+constexpr real alpha = 0.01;  // default 0.01 (no \parameter{alpha})
 constexpr real diffusion_coeff = 0.10300726187992768;  // 2*delta*h*c0 with delta = 0.1
 constexpr real mu = 0.001;  // \viscosity{0.001} (line 36)
 constexpr real dt_viscous = 84.49999999999999;  // viscous time-step limit 0.125 h^2/nu (Morris et al. 1997)

@@ -13,6 +13,10 @@
 //   - artificial viscosity (Monaghan 1992)
 //   - gravity as a body acceleration
 // Walls: dynamic boundary particles (Crespo et al. 2007). Time integration: velocity Verlet.
+// Counted by mdslc from the lattice rules:
+//   particles: 12 800 fluid + at most 2 916 wall (3 walls, 3 layers; where walls meet, particles closer than dx/2 are merged)
+//   neighbour grid: 127 x 188 = 23 876 cells of side 2h = 0.0325 m or a little more
+//   time: at least 19 274 steps to t = 1 s, 51 snapshots
 // ==================================================================================================
 #include <mdsl/config.hpp>
 #include <mdsl/models/Kernel_Wendland1995.hpp>
@@ -44,16 +48,16 @@ constexpr real dx = 0.0125;  // \spacing{0.0125} (line 27)
 constexpr real support = 0.0325;  // kernel support radius 2h
 constexpr real mass = 0.15625000000000003;  // particle mass rho0*dx^2
 constexpr real rho0 = 1000.0;  // \density{1000} (line 25)
-constexpr real c0 = 62.6418390534633;  // default: 10*sqrt(2*g*H_max), H_max = 2 m
+constexpr real c0 = 62.6418390534633;  // default 10*sqrt(2*g*H_max), H_max = 2 m (no \soundspeed)
 constexpr real tait_B = 560571.4285714285;  // Tait stiffness B = rho0*c0^2/7
 constexpr real eta2 = 2.6406250000000002e-06;  // 0.01 h^2, keeps 1/r^2 finite
-constexpr real cfl = 0.2;  // default: default
-constexpr int layers = 3;  // default: ceil(2h/dx)
+constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
+constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.00625;  // wall particles closer than dx/2 to another are merged
-constexpr real fluid_top = 2.0;  // top of the fluid region: free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.07, -0.07};  // \domain or the scene's bounding box
-constexpr std::array<real, dim> domain_hi = {4.07, 6.07};  // \domain or the scene's bounding box
-constexpr real end_time = 1.0;  // \endtime{1} (line 37)
+constexpr real fluid_top = 2.0;  // top of fluid region 'column': the free surface at t = 0
+constexpr std::array<real, dim> domain_lo = {-0.07, -0.07};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {4.07, 6.07};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr real end_time = 1.0;  // \endtime{1.0} (line 37)
 constexpr real output_every = 0.02;  // \output{0.02} (line 38)
 constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 33)
 constexpr real alpha = 0.01;  // \parameter{alpha}{0.01} (line 34)

@@ -14,6 +14,10 @@
 //   - laminar viscosity (Morris, Fox & Zhu 1997)
 //   - gravity as a body acceleration
 // Walls: dynamic boundary particles (Crespo et al. 2007). Time integration: velocity Verlet.
+// Counted by mdslc from the lattice rules:
+//   particles: 2 145 fluid + 402 wall (3 layers)
+//   neighbour grid: 54 x 54 = 2 916 cells of side 2h = 0.04 m or a little more
+//   time: at least 11 074 steps to t = 1 s, 51 snapshots
 // ==================================================================================================
 #include <mdsl/config.hpp>
 #include <mdsl/models/Kernel_Wendland1995.hpp>
@@ -42,23 +46,23 @@ using mdsl::real;
 // --- Constants folded from the scene -------------------------------------------------------------
 constexpr int dim = 2;  // number of axes given by the regions
 constexpr real h = 0.02;  // \smoothing{0.02} (line 17)
-constexpr real dx = 0.015384615384615384;  // default: h/1.3
+constexpr real dx = 0.015384615384615384;  // default h/1.3 (no \spacing)
 constexpr real support = 0.04;  // kernel support radius 2h
 constexpr real mass = 0.23668639053254434;  // particle mass rho0*dx^2
 constexpr real rho0 = 1000.0;  // \density{1000} (line 15)
-constexpr real c0 = 44.294469180700204;  // default: 10*sqrt(2*g*H_max), H_max = 1 m
+constexpr real c0 = 44.294469180700204;  // default 10*sqrt(2*g*H_max), H_max = 1 m (no \soundspeed)
 constexpr real tait_B = 280285.7142857143;  // Tait stiffness B = rho0*c0^2/7
 constexpr real eta2 = 4.000000000000001e-06;  // 0.01 h^2, keeps 1/r^2 finite
-constexpr real cfl = 0.2;  // default: default
-constexpr int layers = 3;  // default: ceil(2h/dx)
+constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
+constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.007692307692307692;  // wall particles closer than dx/2 to another are merged
-constexpr real fluid_top = 1.0;  // top of the fluid region: free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.08615384615384615, -0.08615384615384615};  // \domain or the scene's bounding box
-constexpr std::array<real, dim> domain_hi = {2.086153846153846, 2.086153846153846};  // \domain or the scene's bounding box
-constexpr real end_time = 1.0;  // default: default
-constexpr real output_every = 0.02;  // default: end_time/50
+constexpr real fluid_top = 1.0;  // top of fluid region 'fluid_zone': the free surface at t = 0
+constexpr std::array<real, dim> domain_lo = {-0.08615384615384615, -0.08615384615384615};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {2.086153846153846, 2.086153846153846};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr real end_time = 1.0;  // default 1 (no \endtime)
+constexpr real output_every = 0.02;  // default end_time/50 (no \output)
 constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 23)
-constexpr real alpha = 0.01;  // default: default
+constexpr real alpha = 0.01;  // default 0.01 (no \parameter{alpha})
 constexpr real diffusion_coeff = 0.17717787672280083;  // 2*delta*h*c0 with delta = 0.1
 constexpr real mu = 0.001;  // \viscosity{0.001} (line 16)
 constexpr real dt_viscous = 50.0;  // viscous time-step limit 0.125 h^2/nu (Morris et al. 1997)
