@@ -57,10 +57,20 @@ def _as_system(flags: List[str]) -> List[str]:
     return out
 
 
+def split_words(text: str, what: str) -> List[str]:
+    """`text` split into words as a shell would; a `BuildError` naming `what` if its quotes do
+    not close (`CXXFLAGS='-O2` would otherwise be a traceback)."""
+    try:
+        return shlex.split(text)
+    except ValueError as e:
+        raise BuildError(f"cannot split {what} into words: {e} ({what} is {text!r}); "
+                         "check its quotes") from None
+
+
 def _find_compiler(env: Mapping[str, str]) -> str:
-    if env.get("CXX"):
+    if env.get("CXX", "").strip():
         cxx = env["CXX"]
-        if shutil.which(shlex.split(cxx)[0]) is None:
+        if shutil.which(split_words(cxx, "CXX")[0]) is None:
             raise BuildError(f"the compiler named by CXX ('{cxx}') was not found")
         return cxx
     for candidate in ("g++", "c++", "clang++"):
@@ -114,15 +124,18 @@ def find_toolchain(env: Optional[Mapping[str, str]] = None, *, openmp: bool = Tr
     if openmp:
         compile_flags.append("-fopenmp")
         link_flags = ["-fopenmp"] + link_flags
-    compile_flags += shlex.split(env.get("CXXFLAGS", "")) + list(extra_flags)
+    compile_flags += split_words(env.get("CXXFLAGS", ""), "CXXFLAGS") + list(extra_flags)
     return Toolchain(cxx, tuple(compile_flags), tuple(link_flags))
 
 
 def build_executable(cpp_file: Path, exe: Path, toolchain: Toolchain) -> List[str]:
     """Compile and link one generated solver. Returns the command that ran."""
-    command = shlex.split(toolchain.cxx) + list(toolchain.compile_flags) + \
+    command = split_words(toolchain.cxx, "CXX") + list(toolchain.compile_flags) + \
         [str(cpp_file), "-o", str(exe)] + list(toolchain.link_flags)
-    result = subprocess.run(command, capture_output=True, text=True)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True, errors="replace")
+    except OSError as e:
+        raise BuildError(f"cannot run the compiler '{command[0]}': {e.strerror}") from None
     if result.returncode != 0:
         hint = ""
         if "omp" in result.stderr.lower():

@@ -2,19 +2,26 @@
 
 Exit statuses: 0 success, 1 an error in the user's scene, files or build environment (with a
 diagnostic that says what to fix, never a traceback), 2 a bug in mdslc itself.
+
+Outputs are written atomically (a temporary file in the same folder, then a rename), so a run that
+fails never leaves a half-written file, and no output may be the scene itself or another output.
 """
 from __future__ import annotations
 
 import argparse
+import os
+import shlex
 import sys
 import tempfile
+import time
 import traceback
 from pathlib import Path
-from typing import List, Optional, Sequence
+from typing import List, Optional, Sequence, Tuple
 
-from . import build, codegen, pipeline, resources
+from . import build, codegen, pipeline, resources, source
 from ._version import __version__
-from .diagnostics import UserError, render_all
+from .diagnostics import DEFAULT_MAX_ERRORS, UserError, render_all
+from .limits import DEFAULT_MAX_CELLS, DEFAULT_MAX_PARTICLES, PRECISIONS, Limits
 
 EXIT_OK, EXIT_USER, EXIT_BUG = 0, 1, 2
 
@@ -24,71 +31,227 @@ Compile an SPH scene description (.mdsl) into a standalone C++/OpenMP solver.
   mdslc dam_break.mdsl -o sph_solver.cpp      write the solver's C++ source
   mdslc dam_break.mdsl --emit exe -o solver   build the solver executable directly
   mdslc dam_break.mdsl --emit ir              print the solver IR as JSON
+  mdslc - -o solver.cpp < dam_break.mdsl      read the scene from standard input
 
 The language is described in docs/language.md. The generated solver has its own --help
 (run time, output interval, HDF5/XDMF snapshots, CSV, statistics, threads)."""
 
-EPILOG = """\
+EPILOG = f"""\
+limits: a scene file is at most {source.MAX_SCENE_BYTES} bytes (1 MiB). Scenes needing more than
+--max-particles particles or --max-cells neighbour-grid cells are refused (raise the limits with
+those options); the counts are in the generated file's header and in --emit ir.
+
 exit status: 0 success, 1 error in the scene or the build environment, 2 a bug in mdslc.
 environment for --emit exe: CXX, CXXFLAGS, HDF5_ROOT, EIGEN3_INCLUDE_DIR."""
+
+#: Options whose value may start with '-' (compiler flags): `--cxxflags -O2` is read as
+#: `--cxxflags=-O2`, because argparse would take '-O2' for an option of its own.
+_DASH_VALUE_OPTIONS = ("--cxxflags",)
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # argparse would exit 2, which means "bug" here
         self.print_usage(sys.stderr)
-        sys.stderr.write(f"mdslc: error: {message}\n(run 'mdslc --help' for the options)\n")
+        _stderr(f"mdslc: error: {message}\n(run 'mdslc --help' for the options)\n")
         raise SystemExit(EXIT_USER)
+
+
+def _count(text: str) -> int:
+    """A whole number >= 0 for the --max-* options; '1e8' and '100_000_000' are fine too."""
+    try:
+        value = float(text.replace("_", "")) if text.strip() else -1.0
+    except ValueError:
+        value = -1.0
+    if not (value >= 0 and value == int(value)):
+        raise argparse.ArgumentTypeError(f"expected a whole number 0 or more, found '{text}'")
+    return int(value)
 
 
 def make_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="mdslc", description=DESCRIPTION, epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scene", nargs="?", help="the scene file (.mdsl)")
+    p.add_argument("scene", nargs="?", help="the scene file (.mdsl), or '-' for standard input")
     p.add_argument("-o", "--output", metavar="PATH",
                    help="output file ('-' for standard output); default: the scene's name with "
-                        ".cpp (cpp), no suffix (exe), standard output (ir)")
+                        ".cpp (cpp), no suffix (exe), standard output (ir, and cpp of a scene "
+                        "read from standard input)")
     p.add_argument("--emit", choices=("cpp", "ir", "exe"), default="cpp",
                    help="what to produce (default: cpp)")
     p.add_argument("--depfile", metavar="FILE",
                    help="also write a Makefile-style dependency file listing the scene, the "
                         "templates and the runtime headers the output depends on")
     p.add_argument("--cxxflags", metavar="FLAGS", default="",
-                   help="extra compiler flags for --emit exe, e.g. '-march=x86-64-v3'")
+                   help="extra compiler flags for --emit exe, split like a shell would, e.g. "
+                        "--cxxflags '-march=x86-64-v3 -g'")
     p.add_argument("--no-openmp", action="store_true", help="build without OpenMP (--emit exe)")
+    p.add_argument("--precision", choices=PRECISIONS, default="double",
+                   help="the solver's floating-point type (default: double); every constant of "
+                        "the scene is checked to fit it, and --emit exe with float builds with "
+                        "-DMDSL_REAL=float")
+    p.add_argument("--max-particles", metavar="N", type=_count, default=DEFAULT_MAX_PARTICLES,
+                   help=f"refuse a scene with more particles (default: {DEFAULT_MAX_PARTICLES:_}"
+                        "; about 190 bytes each); raise it for a larger run")
+    p.add_argument("--max-cells", metavar="N", type=_count, default=DEFAULT_MAX_CELLS,
+                   help=f"refuse a scene whose neighbour grid (cells of side 2h over the domain) "
+                        f"has more cells (default: {DEFAULT_MAX_CELLS:_}); raise it for a "
+                        "larger domain")
+    p.add_argument("--max-errors", metavar="N", type=_count, default=DEFAULT_MAX_ERRORS,
+                   help=f"stop after N errors (default: {DEFAULT_MAX_ERRORS}; 0: no limit)")
+    p.add_argument("-v", "--verbose", action="store_true",
+                   help="say what is being done: the particle and cell counts, and for --emit "
+                        "exe the compiler command and the time it took")
     p.add_argument("--print-include-dir", action="store_true",
                    help="print the folder holding the runtime headers (mdsl/*.hpp) and exit")
     p.add_argument("--version", action="version", version=f"mdslc {__version__}")
     return p
 
 
-def _default_output(scene: Path, emit: str) -> str:
-    if emit == "ir":
-        return "-"
-    return scene.stem + (".cpp" if emit == "cpp" else "")
+def join_dash_values(argv: Sequence[str]) -> List[str]:
+    """`--cxxflags -march=native` -> `--cxxflags=-march=native`, before argparse sees it."""
+    out: List[str] = []
+    args = list(argv)
+    i = 0
+    while i < len(args):
+        a = args[i]
+        if a == "--":
+            out += args[i:]
+            break
+        if a in _DASH_VALUE_OPTIONS and i + 1 < len(args):
+            out.append(f"{a}={args[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
 
 
-def _write_text(path: str, text: str) -> None:
+# --- writing -----------------------------------------------------------------------------------
+
+class OutputError(Exception):
+    """An output could not be written (or would clobber a file it must not)."""
+
+
+def _stderr(text: str) -> None:
+    """Messages to standard error; a closed or broken stderr must not turn into a traceback."""
+    try:
+        if sys.stderr is not None:
+            sys.stderr.write(text)
+            sys.stderr.flush()
+    except (OSError, ValueError):
+        pass
+
+
+def _write_stdout(data: bytes) -> None:
+    out = sys.stdout
+    if out is None:
+        raise OutputError("cannot write to standard output: it is closed "
+                          "(give a file with -o)")
+    try:
+        out.flush()
+        out.buffer.write(data)
+        out.buffer.flush()
+    except OSError as e:
+        # Point the descriptor at /dev/null, so the interpreter's own flush at exit stays quiet.
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, out.fileno())
+            os.close(devnull)
+        except (OSError, ValueError):
+            pass
+        raise OutputError(f"cannot write to standard output: {e.strerror or e}") from None
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def write_atomic(path: str, data: bytes) -> None:
+    """Write `path` as a whole or not at all: a temporary file next to it, then a rename."""
     if path == "-":
-        sys.stdout.write(text)
+        _write_stdout(data)
         return
-    Path(path).write_text(text)
+    target = Path(path)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
+                                   dir=str(target.parent) if str(target.parent) else ".")
+    except OSError as e:
+        raise OutputError(f"cannot write '{path}': {e.strerror}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, target)
+    except OSError as e:
+        _remove(tmp)
+        raise OutputError(f"cannot write '{path}': {e.strerror}") from None
+    except BaseException:
+        _remove(tmp)
+        raise
 
 
-def _write_depfile(depfile: str, target: str, scene: str) -> None:
-    deps = [scene] + codegen.template_files()
+def _remove(path: str) -> None:
+    try:
+        os.unlink(path)
+    except OSError:
+        pass
+
+
+def _same_file(a: str, b: str) -> bool:
+    """Whether two paths name one file: the same inode when both exist (hard links, symlinks),
+    else the same resolved path (a file not written yet)."""
+    try:
+        if os.path.exists(a) and os.path.exists(b):
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return os.path.realpath(a) == os.path.realpath(b)
+
+
+def check_collisions(scene: str, outputs: Sequence[Tuple[str, str]]) -> None:
+    """Refuse an output that is the scene, or two outputs that are one file. `outputs` are
+    (what, path) pairs such as ("-o", "solver.cpp"); '-' (standard output) never collides."""
+    files = [("the scene", scene)] if scene != source.STDIN else []
+    files += [(what, path) for what, path in outputs if path and path != "-"]
+    for i, (what_a, a) in enumerate(files):
+        for what_b, b in files[i + 1:]:
+            if not _same_file(a, b):
+                continue
+            if what_a == "the scene":
+                raise OutputError(f"{what_b} '{b}' is the scene file itself; writing it would "
+                                  "overwrite the scene (choose another output name)")
+            raise OutputError(f"{what_a} '{a}' and {what_b} '{b}' are the same file; "
+                              "give them different names")
+
+
+def _depfile_text(target: str, scene: str) -> str:
+    deps = ([scene] if scene != source.STDIN else []) + codegen.template_files()
     deps += sorted(str(p) for p in resources.include_dir().rglob("*.hpp"))
     deps += sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py"))
     escaped = [d.replace(" ", "\\ ") for d in deps]
-    Path(depfile).write_text(f"{target.replace(' ', chr(92) + ' ')}: \\\n  " + " \\\n  ".join(escaped) + "\n")
+    return f"{target.replace(' ', chr(92) + ' ')}: \\\n  " + " \\\n  ".join(escaped) + "\n"
 
+
+# --- the command ---------------------------------------------------------------------------------
 
 def run(argv: Sequence[str]) -> int:
-    args = make_parser().parse_args(list(argv))
+    args = make_parser().parse_args(join_dash_values(argv))
     try:
         return _run(args)
     except resources.InstallationError as e:
-        sys.stderr.write(f"mdslc: error: {e}\n")
+        _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER
+
+
+def _default_output(scene: str, emit: str) -> str:
+    if emit == "ir" or (scene == source.STDIN and emit == "cpp"):
+        return "-"
+    if scene == source.STDIN:
+        return ""
+    return Path(scene).stem + (".cpp" if emit == "cpp" else "")
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -97,46 +260,88 @@ def _run(args: argparse.Namespace) -> int:
         return EXIT_OK
     if not args.scene:
         make_parser().error("no scene file given")
-    scene_path = Path(args.scene)
+    output = args.output or _default_output(args.scene, args.emit)
+    if args.emit == "exe" and output in ("-", ""):
+        _stderr("mdslc: error: --emit exe needs a file name for -o\n")
+        return EXIT_USER
+    outputs = [("-o" if args.output else "the output", output)]
+    if args.depfile:
+        outputs.append(("--depfile", args.depfile))
     try:
-        text = scene_path.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        sys.stderr.write(f"mdslc: error: cannot read '{args.scene}': {getattr(e, 'strerror', None) or e}\n")
+        check_collisions(args.scene, outputs)
+    except OutputError as e:
+        _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER
 
+    name = source.display_name(args.scene)
+    text = ""
     try:
-        cpp, compiled = pipeline.compile_to_cpp(text, args.scene)
+        name, text = source.read_scene(args.scene)
+        limits = Limits(args.max_particles, args.max_cells, args.precision)
+        cpp, compiled = pipeline.compile_to_cpp(text, name, limits=limits,
+                                                max_errors=args.max_errors)
+    except source.SourceError as e:
+        _stderr(f"mdslc: error: {e}\n")
+        return EXIT_USER
     except UserError as e:
-        sys.stderr.write(render_all(e.diagnostics, {args.scene: text}) + "\n")
+        _stderr(render_all(e.diagnostics, {name: text, **e.sources}) + "\n")
         return EXIT_USER
     if compiled.warnings:
-        sys.stderr.write(render_all(compiled.warnings, {args.scene: text}) + "\n")
+        _stderr(render_all(compiled.warnings, {name: text}) + "\n")
+    if args.verbose:
+        _stderr("".join(f"mdslc: {line}\n" for line in codegen.summary_lines(compiled.program)))
 
-    output = args.output or _default_output(scene_path, args.emit)
     try:
         if args.emit == "ir":
-            _write_text(output, compiled.program.to_json() + "\n")
+            write_atomic(output, (compiled.program.to_json() + "\n").encode())
         elif args.emit == "cpp":
-            _write_text(output, cpp)
+            write_atomic(output, cpp.encode())
         else:
-            if output == "-":
-                sys.stderr.write("mdslc: error: --emit exe needs a file name for -o\n")
-                return EXIT_USER
-            toolchain = build.find_toolchain(openmp=not args.no_openmp,
-                                             extra_flags=args.cxxflags.split())
-            with tempfile.TemporaryDirectory(prefix="mdslc-") as tmp:
-                cpp_file = Path(tmp) / f"{compiled.program.name}.cpp"
-                cpp_file.write_text(cpp)
-                build.build_executable(cpp_file, Path(output), toolchain)
+            _build(args, compiled, cpp, output)
         if args.depfile:
-            _write_depfile(args.depfile, output, args.scene)
+            write_atomic(args.depfile, _depfile_text(output, args.scene).encode())
     except build.BuildError as e:
-        sys.stderr.write(f"mdslc: error: {e}\n")
+        _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER
-    except OSError as e:
-        sys.stderr.write(f"mdslc: error: cannot write '{e.filename or output}': {e.strerror}\n")
+    except OutputError as e:
+        _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER
     return EXIT_OK
+
+
+def _build(args: argparse.Namespace, compiled: pipeline.Compiled, cpp: str, output: str) -> None:
+    """`--emit exe`: compile in a temporary folder, link into a temporary file beside `output`,
+    then rename it: a failed build leaves any earlier executable as it was."""
+    extra = build.split_words(args.cxxflags, "--cxxflags")
+    if args.precision == "float":
+        extra = ["-DMDSL_REAL=float"] + extra
+    toolchain = build.find_toolchain(openmp=not args.no_openmp, extra_flags=extra)
+    name = compiled.program.name
+    # A note on a terminal (or with -v): a build takes seconds, and silence looks like a hang.
+    if args.verbose or (sys.stderr is not None and sys.stderr.isatty()):
+        _stderr(f"mdslc: building solver '{name}' with {toolchain.cxx} "
+                "(this takes a few seconds)\n")
+    target = Path(output)
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="mdslc-") as tmp:
+        cpp_file = Path(tmp) / f"{name}.cpp"
+        cpp_file.write_text(cpp)
+        try:
+            fd, partial = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
+                                           dir=str(target.parent))
+            os.close(fd)
+        except OSError as e:
+            raise OutputError(f"cannot write '{output}': {e.strerror}") from None
+        try:
+            command = build.build_executable(cpp_file, Path(partial), toolchain)
+            os.replace(partial, target)
+        except OSError as e:
+            raise OutputError(f"cannot write '{output}': {e.strerror}") from None
+        finally:
+            _remove(partial)
+    if args.verbose:
+        _stderr("mdslc: " + " ".join(shlex.quote(c) for c in command) + "\n")
+        _stderr(f"mdslc: wrote {output} in {time.monotonic() - started:.1f} s\n")
 
 
 def main(argv: Optional[List[str]] = None) -> int:
@@ -145,12 +350,12 @@ def main(argv: Optional[List[str]] = None) -> int:
     except SystemExit:
         raise
     except KeyboardInterrupt:
-        sys.stderr.write("mdslc: interrupted\n")
+        _stderr("mdslc: interrupted\n")
         return 130
     except Exception:  # a bug in mdslc: say so, show where, exit 2
-        sys.stderr.write("mdslc: internal compiler error: this is a bug in mdslc, not in your scene.\n"
-                         "Please report it with the scene file and this message:\n")
-        traceback.print_exc()
+        _stderr("mdslc: internal compiler error: this is a bug in mdslc, not in your scene.\n"
+                "Please report it with the scene file and this message:\n")
+        _stderr(traceback.format_exc())
         return EXIT_BUG
 
 

@@ -56,7 +56,7 @@ def test_missing_file_and_bad_option_exit_1():
 
 
 def test_a_bug_in_mdslc_exits_2_and_says_so(monkeypatch, capsys):
-    def broken(*_):
+    def broken(*_, **__):
         raise RuntimeError("simulated bug")
     monkeypatch.setattr(pipeline, "compile_to_cpp", broken)
     assert cli.main([str(SEED)]) == 2
