@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import re
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Tuple
 
 from . import ast
@@ -294,30 +294,42 @@ class _Checker:
         self.kernel: Optional[str] = None
         # Names a misspelling was probably meant as: no second error saying they are missing.
         self.meant: set = set()
+        self.use_spans: set = set()     # spans of the commands that use a region by name
 
     def error(self, message: str, span: Optional[Span], **kw) -> None:
-        """An error; one at a use of a region (`\\fluid`, `\\boundary`, `\\domain`) gets a note
-        "region 'x' defined here" at each region its message names, as compilers point at a
-        declaration from an error about its use."""
-        uses = {r.span for r in self._refs()} | {r.command.span for r in self._refs()}
-        if span in uses:
-            notes = list(kw.pop("notes", ()))
-            named = re.findall(r"'([A-Za-z_][A-Za-z0-9_]*)'", message)
-            for name in dict.fromkeys(named):
-                if name in self.regions:
-                    notes.append(Note(f"region '{name}' defined here",
-                                      self.regions[name].command.span))
-            kw["notes"] = notes
         self.sink.error(message, span, **kw)
 
-    def _refs(self) -> List[_Ref]:
-        return ([self.fluid] if self.fluid else []) + self.walls + \
-            ([self.domain] if self.domain else [])
+    def _note_definitions(self, first: int) -> None:
+        """Every error at a use of a region (`\\fluid`, `\\boundary`, `\\domain`) gets a note
+        "region 'x' defined here" at each region its message names, as compilers point at a
+        declaration from an error about its use. Done once the file is read, so that regions
+        defined below their use are known too."""
+        items = self.sink.items
+        for k in range(first, len(items)):
+            d = items[k]
+            if d.severity != "error" or d.span not in self.use_spans:
+                continue
+            named = dict.fromkeys(re.findall(r"'([A-Za-z_][A-Za-z0-9_]*)'", d.message))
+            notes = [Note(f"region '{name}' defined here", self.regions[name].command.span)
+                     for name in named if name in self.regions]
+            if notes:
+                items[k] = replace(d, notes=d.notes + tuple(notes))
+
+    def _use(self, cmd: ast.Command) -> None:
+        self.use_spans.update({cmd.span, cmd.name_span, *(_whole(a).span for a in cmd.args)})
 
     # --- pass 1: each command on its own ---
 
     def run(self) -> Optional[Scene]:
+        first = len(self.sink.items)
+        scene = self._run()
+        self._note_definitions(first)
+        return scene
+
+    def _run(self) -> Optional[Scene]:
         for cmd in self.tree.commands:
+            if cmd.name in ("fluid", "boundary", "domain"):
+                self._use(cmd)
             syntax = _COMMANDS.get(cmd.name)
             if syntax is None:
                 hint = did_you_mean(cmd.name, _COMMANDS, prefix="\\")

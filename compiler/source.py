@@ -51,12 +51,16 @@ def read_scene(path: str) -> Tuple[str, str]:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
     except OSError as e:
         raise SourceError(f"cannot read '{path}': {e.strerror}") from None
-    with os.fdopen(fd, "rb", buffering=0) as f:
+    try:
         mode = os.fstat(fd).st_mode
         if not stat.S_ISREG(mode):
             kind = next((what for test, what in _KINDS if test(mode)), "not a regular file")
             raise SourceError(f"cannot read '{path}': it is {kind}, not a scene file "
                               "(give a .mdsl file, or '-' to read standard input)")
+    except BaseException:
+        os.close(fd)
+        raise
+    with os.fdopen(fd, "rb", buffering=0) as f:
         data = _read_capped(f, path)
     return path, decode(data, path)
 
