@@ -227,12 +227,20 @@ def check_collisions(scene: str, outputs: Sequence[Tuple[str, str]]) -> None:
                               "give them different names")
 
 
+def _make_path(path: str) -> str:
+    """A path as Make and Ninja read a depfile: spaces and '#' escaped, '$' doubled. A line
+    break cannot be written at all (it would end the rule and start another)."""
+    if "\n" in path or "\r" in path:
+        raise OutputError(f"cannot write a depfile naming {path!r}: Make cannot read a path "
+                          "with a line break")
+    return path.replace("$", "$$").replace("#", "\\#").replace(" ", "\\ ")
+
+
 def _depfile_text(target: str, scene: str) -> str:
     deps = ([scene] if scene != source.STDIN else []) + codegen.template_files()
     deps += sorted(str(p) for p in resources.include_dir().rglob("*.hpp"))
     deps += sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py"))
-    escaped = [d.replace(" ", "\\ ") for d in deps]
-    return f"{target.replace(' ', chr(92) + ' ')}: \\\n  " + " \\\n  ".join(escaped) + "\n"
+    return f"{_make_path(target)}: \\\n  " + " \\\n  ".join(map(_make_path, deps)) + "\n"
 
 
 # --- the command ---------------------------------------------------------------------------------
@@ -292,6 +300,9 @@ def _run(args: argparse.Namespace) -> int:
         _stderr("".join(f"mdslc: {line}\n" for line in codegen.summary_lines(compiled.program)))
 
     try:
+        # The depfile's text first: a path it cannot hold must stop mdslc before any output.
+        depfile = _depfile_text(output, args.scene).encode(errors="surrogateescape") \
+            if args.depfile else b""
         if args.emit == "ir":
             write_atomic(output, (compiled.program.to_json() + "\n").encode())
         elif args.emit == "cpp":
@@ -299,7 +310,7 @@ def _run(args: argparse.Namespace) -> int:
         else:
             _build(args, compiled, cpp, output)
         if args.depfile:
-            write_atomic(args.depfile, _depfile_text(output, args.scene).encode())
+            write_atomic(args.depfile, depfile)
     except build.BuildError as e:
         _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER
