@@ -22,6 +22,9 @@ Vector = Tuple[float, ...]
 #: Above this many lattice rows a ball is counted by its volume (relative error ~ 1/rows).
 _EXACT_BALL_ROWS_2D = 20_000
 _EXACT_BALL_ROWS_3D = 300
+#: Up to this many wall layers each layer is counted as the C++ computes it (the same rounding
+#: of extent/dx, which matters where it lands on a half); above it, in closed form.
+_EXACT_LAYERS = 100_000
 
 
 def lround(x: float) -> float:
@@ -99,9 +102,22 @@ def wall_solid_ball(center: Vector, radius: float, dx: float, layers: float) -> 
     return outer - (_ball(len(center), inner, dx, rows) if inner > 0 else 0.0)
 
 
+def _layered(extents: Sequence[float], dx: float, layers: float) -> float:
+    """Points of all layers of a flat wall: layer k has prod_d inclusive_count(e_d + 2k dx) over
+    its in-plane extents e_d, computed as `wall_segment`/`wall_flat_box` do."""
+    if layers <= _EXACT_LAYERS:
+        total = 0.0
+        for k in range(int(layers)):
+            grow = k * dx
+            total += math.prod(_inclusive_count(_ratio(e + 2 * grow, dx)) for e in extents)
+        return total
+    return _layered_sum([lround(_ratio(e, dx)) for e in extents], layers)
+
+
 def _layered_sum(in_plane: Sequence[float], layers: float) -> float:
     """Sum over k = 0..layers-1 of prod_d (max(1, a_d + 2k) + 1), a_d = lround(extent_d/dx):
-    the points of layer k of a flat wall. In closed form, so that a million layers cost nothing."""
+    the points of layer k of a flat wall. In closed form, so that a billion layers cost nothing
+    (off by a few points where e_d/dx lands on a half)."""
     l = layers
     s1 = l * (l - 1) / 2                      # sum of k
     s2 = (l - 1) * l * (2 * l - 1) / 6        # sum of k^2
@@ -117,15 +133,20 @@ def _layered_sum(in_plane: Sequence[float], layers: float) -> float:
 
 
 def wall_segment(a: Vector, b: Vector, dx: float, layers: float) -> float:
-    return _layered_sum([lround(_ratio(math.dist(a, b), dx))], layers)
+    return _layered([_norm(a, b)], dx, layers)
+
+
+def _norm(a: Vector, b: Vector) -> float:
+    """|b - a| as Eigen's norm() computes it: the square root of the sum of squares."""
+    return math.sqrt(sum((q - p) * (q - p) for p, q in zip(a, b)))
 
 
 def wall_flat_box(lo: Vector, hi: Vector, dx: float, layers: float) -> float:
     extents = [h - l for l, h in zip(lo, hi)]
-    in_plane = [lround(_ratio(e, dx)) for e in extents if e != 0.0]
+    in_plane = [e for e in extents if e != 0.0]
     if len(in_plane) != len(extents) - 1:
         return 0.0                             # not a flat box; lower never makes one
-    return _layered_sum(in_plane, layers)
+    return _layered(in_plane, dx, layers)
 
 
 def wall_solid_box(lo: Vector, hi: Vector, dx: float, layers: float) -> float:
