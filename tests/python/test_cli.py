@@ -81,3 +81,213 @@ def test_warnings_do_not_fail(tmp_path):
     assert result.returncode == 0
     assert "warning: region 'spare' is never used" in result.stderr
     assert json.loads(result.stdout)["name"] == "dam_break"
+
+
+# --- the options as --help shows them ------------------------------------------------------------
+
+import os  # noqa: E402
+import pty  # noqa: E402
+import re  # noqa: E402
+import shlex  # noqa: E402
+import stat  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+
+import pytest  # noqa: E402
+
+# A stand-in for the C++ compiler: records its arguments and writes the file -o names (or, when
+# FAKE_CXX_FAIL is set, half of it and fails), so --emit exe can be tested in milliseconds.
+FAKE_CXX = """
+import json, os, sys
+args = sys.argv[1:]
+with open(os.environ["FAKE_CXX_LOG"], "a") as log:
+    log.write(json.dumps(args) + "\\n")
+out = args[args.index("-o") + 1]
+if os.environ.get("FAKE_CXX_FAIL"):          # dies half-way through writing its output
+    with open(out, "w") as f:
+        f.write("half an exec")
+    sys.stderr.write("fake: error: it failed\\n")
+    sys.exit(1)
+with open(out, "w") as f:
+    f.write("#!/bin/sh\\necho built\\n")
+os.chmod(out, 0o755)
+"""
+
+
+@pytest.fixture
+def fake_cxx(tmp_path, monkeypatch):
+    script = tmp_path / "fake_cxx.py"
+    script.write_text(FAKE_CXX)
+    log = tmp_path / "cxx.log"
+    monkeypatch.setenv("CXX", f"{shlex.quote(sys.executable)} {shlex.quote(str(script))}")
+    monkeypatch.setenv("FAKE_CXX_LOG", str(log))
+    monkeypatch.delenv("CXXFLAGS", raising=False)
+
+    def calls():
+        return [json.loads(line) for line in log.read_text().splitlines()] if log.exists() else []
+    return calls
+
+
+def test_cxxflags_work_exactly_as_help_shows_them(tmp_path, fake_cxx):
+    help_text = " ".join(mdslc("--help").stdout.split())
+    shown = re.search(r"--cxxflags '([^']+)'", help_text)
+    assert shown, "the --cxxflags help shows an example"
+    example = shown.group(1)
+    assert example.startswith("-march=")
+    for spelling in (["--cxxflags", example], [f"--cxxflags={example}"]):
+        out = tmp_path / "solver"
+        result = mdslc(SEED, "--emit", "exe", "-o", out, *spelling)
+        assert result.returncode == 0, result.stderr
+        assert all(flag in fake_cxx()[-1] for flag in shlex.split(example))
+    # Other values that start with '-' go through too, and '--' still ends the options.
+    assert mdslc(SEED, "--emit", "exe", "-o", tmp_path / "s2", "--cxxflags", "-O1").returncode == 0
+    assert "-O1" in fake_cxx()[-1]
+
+
+def test_precision_float_builds_with_float(tmp_path, fake_cxx):
+    assert mdslc(SEED, "--emit", "exe", "-o", tmp_path / "s", "--precision", "float",
+                 check=True).returncode == 0
+    assert "-DMDSL_REAL=float" in fake_cxx()[-1]
+
+
+@pytest.mark.parametrize("variable, value", [("CXX", "g++ '-O2"), ("CXXFLAGS", "-DX='a b"),
+                                             ("--cxxflags", "'-g")])
+def test_quotes_that_do_not_close_are_a_message(variable, value, tmp_path, monkeypatch):
+    extra = []
+    if variable == "--cxxflags":
+        extra = ["--cxxflags", value]
+    else:
+        monkeypatch.setenv(variable, value)
+    result = mdslc(SEED, "--emit", "exe", "-o", tmp_path / "s", *extra)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert f"cannot split {variable} into words: No closing quotation" in result.stderr
+
+
+def _run_on_a_terminal(args, env):
+    """Run mdslc with its standard error on a pseudo-terminal; returns (exit, what it printed)."""
+    main, sub = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "mdsl", *map(str, args)], stderr=sub,
+                            stdout=subprocess.DEVNULL, env=env, cwd=REPO)
+    os.close(sub)
+    chunks = []
+    while True:
+        try:
+            chunk = os.read(main, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        chunks.append(chunk)
+    os.close(main)
+    return proc.wait(timeout=120), b"".join(chunks).decode()
+
+
+def test_emit_exe_says_what_it_builds_on_a_terminal_only(tmp_path, fake_cxx):
+    env = dict(os.environ)
+    code, said = _run_on_a_terminal([SEED, "--emit", "exe", "-o", tmp_path / "s"], env)
+    assert code == 0
+    assert "mdslc: building solver 'dam_break' with " in said
+    assert "(this takes a few seconds)" in said
+    quiet = mdslc(SEED, "--emit", "exe", "-o", tmp_path / "s")      # stderr is a pipe
+    assert quiet.returncode == 0 and quiet.stderr == ""
+    verbose = mdslc(SEED, "--emit", "exe", "-o", tmp_path / "s", "-v")
+    assert "mdslc: building solver 'dam_break'" in verbose.stderr
+    assert "mdslc: particles: 2 145 fluid + 402 wall" in verbose.stderr
+    assert re.search(r"mdslc: wrote .*/s in [0-9.]+ s", verbose.stderr)
+
+
+# --- standard output and build environment -------------------------------------------------------
+
+@pytest.mark.parametrize("redirect", [">&-", ">/dev/full"])
+@pytest.mark.parametrize("emit", ["ir", "cpp"])
+def test_a_closed_or_full_stdout_is_a_message(redirect, emit):
+    command = (f"exec {shlex.quote(sys.executable)} -m mdsl {shlex.quote(str(SEED))} "
+               f"--emit {emit} -o - {redirect}")
+    result = subprocess.run(["sh", "-c", command], capture_output=True, text=True, cwd=REPO)
+    assert result.returncode == 1, result.stderr
+    assert result.stderr.startswith("mdslc: error: cannot write to standard output: ")
+    assert "Traceback" not in result.stderr and "Exception ignored" not in result.stderr
+
+
+# --- outputs ---------------------------------------------------------------------------------------
+
+def _spellings(path: Path, cwd: Path):
+    """Ways to name one existing file: as given, with ./, absolute, a symlink, a hard link."""
+    link, hard = cwd / f"link_{path.name}", cwd / f"hard_{path.name}"
+    if not link.exists():
+        link.symlink_to(path)
+    if not hard.exists():
+        os.link(path, hard)
+    return {"same": path.name, "dot": f"./{path.name}", "absolute": str(path.resolve()),
+            "symlink": link.name, "hardlink": hard.name}
+
+
+@pytest.mark.parametrize("how", ["same", "dot", "absolute", "symlink", "hardlink"])
+@pytest.mark.parametrize("option", ["-o", "--depfile"])
+@pytest.mark.parametrize("emit", ["cpp", "ir", "exe"])
+def test_no_output_may_be_the_scene(how, option, emit, tmp_path):
+    scene = tmp_path / "scene.mdsl"
+    scene.write_bytes(SEED.read_bytes())
+    name = _spellings(scene, tmp_path)[how]
+    args = ["scene.mdsl", "--emit", emit, option, name]
+    if option == "--depfile":
+        args += ["-o", "out"]
+    result = mdslc(*args, cwd=tmp_path)
+    assert result.returncode == 1
+    assert "is the scene file itself; writing it would overwrite the scene" in result.stderr
+    assert scene.read_bytes() == SEED.read_bytes()
+
+
+@pytest.mark.parametrize("how", ["same", "dot", "absolute", "symlink", "hardlink"])
+def test_two_outputs_may_not_be_one_file(how, tmp_path):
+    target = tmp_path / "out.cpp"
+    target.write_text("keep me")
+    name = _spellings(target, tmp_path)[how]
+    result = mdslc(SEED.resolve(), "-o", "out.cpp", "--depfile", name, cwd=tmp_path)
+    assert result.returncode == 1 and "are the same file" in result.stderr
+    assert target.read_text() == "keep me"
+
+
+@pytest.mark.parametrize("scene_name, emit", [("x.cpp", "cpp"), ("solver", "exe")])
+def test_the_default_output_may_not_be_the_scene(scene_name, emit, tmp_path):
+    scene = tmp_path / scene_name
+    scene.write_bytes(SEED.read_bytes())
+    result = mdslc(scene_name, "--emit", emit, cwd=tmp_path)
+    assert result.returncode == 1 and "is the scene file itself" in result.stderr
+    assert scene.read_bytes() == SEED.read_bytes()
+
+
+def test_a_write_that_fails_leaves_the_old_file_whole(tmp_path):
+    """A file-size limit makes the write fail after its first kilobyte (as a full disk does):
+    the earlier output must survive whole, and no temporary file may be left behind."""
+    out = tmp_path / "solver.cpp"
+    out.write_text("the previous solver\n")
+    command = (f"trap '' XFSZ; ulimit -f 8; exec {shlex.quote(sys.executable)} -m mdsl "
+               f"{shlex.quote(str(SEED))} -o {shlex.quote(str(out))}")
+    result = subprocess.run(["sh", "-c", command], capture_output=True, text=True, cwd=REPO)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert result.stderr.startswith(f"mdslc: error: cannot write '{out}': File too large")
+    assert out.read_text() == "the previous solver\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["solver.cpp"]
+
+
+def test_a_failed_build_keeps_the_old_executable(tmp_path, fake_cxx, monkeypatch):
+    exe = tmp_path / "solver"
+    exe.write_text("#!/bin/sh\necho old\n")
+    monkeypatch.setenv("FAKE_CXX_FAIL", "1")
+    result = mdslc(SEED, "--emit", "exe", "-o", exe)
+    assert result.returncode == 1 and "building the solver failed" in result.stderr
+    assert exe.read_text() == "#!/bin/sh\necho old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cxx.log", "fake_cxx.py", "solver"]
+    monkeypatch.delenv("FAKE_CXX_FAIL")
+    assert mdslc(SEED, "--emit", "exe", "-o", exe).returncode == 0
+    assert exe.read_text() == "#!/bin/sh\necho built\n" and os.access(exe, os.X_OK)
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    out = tmp_path / "s.cpp"
+    mdslc(SEED, "-o", out, "--depfile", tmp_path / "s.d", check=True)
+    mask = os.umask(0)
+    os.umask(mask)
+    for path in (out, tmp_path / "s.d"):
+        assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
