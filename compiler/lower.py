@@ -188,7 +188,7 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         domain = ir.Origin(f"\\domain{{{r.name}}}", scene.domain_span.line, domain_inputs,
                            scene.domain_span, (r.name, r.span))
     else:
-        domain = ir.Origin("default: the box around fluid and walls, padded by 2h + layers*dx "
+        domain = ir.Origin("default the box around fluid and walls, padded by 2h + layers*dx "
                            "and by H_max on top (no \\domain)", 0, domain_inputs)
     origins += (("domain", domain),
                 ("fluid_top", ir.Origin(f"top of fluid region '{fluid.region}': the free surface "

@@ -57,8 +57,8 @@ constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
 constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.01;  // wall particles closer than dx/2 to another are merged
 constexpr real fluid_top = 0.2;  // top of fluid region 'water_block': the free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.11199999999999999, -0.11199999999999999, -0.11199999999999999};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
-constexpr std::array<real, dim> domain_hi = {0.712, 0.412, 0.612};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_lo = {-0.11199999999999999, -0.11199999999999999, -0.11199999999999999};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {0.712, 0.412, 0.612};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
 constexpr real end_time = 0.1;  // \endtime{0.1} (line 47)
 constexpr real output_every = 0.05;  // \output{0.05} (line 48)
 constexpr std::array<real, dim> gravity = {0.0, 0.0, -9.81};  // \parameter{g}{9.81} (line 46)

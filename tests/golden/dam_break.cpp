@@ -55,8 +55,8 @@ constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
 constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.00625;  // wall particles closer than dx/2 to another are merged
 constexpr real fluid_top = 2.0;  // top of fluid region 'column': the free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.07, -0.07};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
-constexpr std::array<real, dim> domain_hi = {4.07, 6.07};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_lo = {-0.07, -0.07};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {4.07, 6.07};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
 constexpr real end_time = 1.0;  // \endtime{1.0} (line 37)
 constexpr real output_every = 0.02;  // \output{0.02} (line 38)
 constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 33)

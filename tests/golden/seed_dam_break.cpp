@@ -57,8 +57,8 @@ constexpr real cfl = 0.2;  // default 0.2 (no \parameter{cfl})
 constexpr int layers = 3;  // default ceil(2h/dx) (no \parameter{layers})
 constexpr real duplicate_tolerance = 0.007692307692307692;  // wall particles closer than dx/2 to another are merged
 constexpr real fluid_top = 1.0;  // top of fluid region 'fluid_zone': the free surface at t = 0
-constexpr std::array<real, dim> domain_lo = {-0.08615384615384615, -0.08615384615384615};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
-constexpr std::array<real, dim> domain_hi = {2.086153846153846, 2.086153846153846};  // default: the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_lo = {-0.08615384615384615, -0.08615384615384615};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
+constexpr std::array<real, dim> domain_hi = {2.086153846153846, 2.086153846153846};  // default the box around fluid and walls, padded by 2h + layers*dx and by H_max on top (no \domain)
 constexpr real end_time = 1.0;  // default 1 (no \endtime)
 constexpr real output_every = 0.02;  // default end_time/50 (no \output)
 constexpr std::array<real, dim> gravity = {0.0, -9.81};  // \parameter{g}{9.81} (line 23)

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import difflib
 import os
+import re
+import subprocess
+import sys
 
 import pytest
 
@@ -46,8 +49,88 @@ def test_generated_cpp_matches_golden(name):
         pytest.fail(f"generated C++ differs from the golden file:\n{diff}")
 
 
-def test_generation_is_deterministic():
-    assert generate(CASES["dam_break"]) == generate(CASES["dam_break"])
+# Generation in a fresh interpreter per hash seed: a set or dict iterated in hash order would
+# give different bytes in different processes, which two calls in one process cannot show.
+_GENERATE = ("import sys; from mdsl import pipeline; p = sys.argv[1]; "
+             "cpp, c = pipeline.compile_to_cpp(open(p).read(), p); "
+             "sys.stdout.buffer.write(cpp.encode() + c.program.to_json().encode())")
+DETERMINISM_SCENES = ["examples/seed_dam_break.mdsl", "examples/dam_break.mdsl",
+                      "tests/scenes/column_3d.mdsl", "tests/scenes/walls_2d.mdsl"]
+
+
+def _in_fresh_process(code: str, seed: str, *args: str) -> bytes:
+    env = dict(os.environ, PYTHONHASHSEED=seed)
+    return subprocess.run([sys.executable, "-c", code, *args], env=env, cwd=REPO,
+                          capture_output=True, check=True).stdout
+
+
+@pytest.mark.parametrize("scene", DETERMINISM_SCENES)
+def test_generation_is_deterministic_across_processes(scene):
+    outputs = {seed: _in_fresh_process(_GENERATE, seed, scene) for seed in ("0", "1", "4242")}
+    assert len(set(outputs.values())) == 1, f"{scene}: output depends on the hash seed"
+    assert outputs["0"].startswith(b"// ====")
+
+
+def test_the_determinism_check_sees_hash_order():
+    """The harness can fail: iterating a set of strings does depend on the seed."""
+    code = "print(list({'continuity', 'gravity', 'density_diffusion', 'alpha', 'mu', 'h'}))"
+    assert len({_in_fresh_process(code, seed) for seed in ("0", "1", "4242")}) > 1
+
+
+# --- the comments of the constants ----------------------------------------------------------
+
+from mdsl import check as _check  # noqa: E402
+
+ALL_DEFAULTS = r"""
+\system{still}
+\region{pool}{rectangle}
+\constraint{x}{0, 1}
+\constraint{y}{0, 0.5}
+\fluid{water}{pool}
+\density{1000}
+\smoothing{0.02}
+\soundspeed{20}
+\parameter{g}{9.81}
+"""
+_DECL = re.compile(r"^constexpr (?:real|int|std::array<real, dim>) (\w+) = (.*?);  // (.*)$")
+
+
+def _constant_comments(text: str, file: str):
+    cpp, _ = pipeline.compile_to_cpp(text, file)
+    found = [_DECL.match(line).groups() for line in cpp.splitlines() if _DECL.match(line)]
+    assert len(found) >= 20
+    return found
+
+
+@pytest.mark.parametrize("scene", ["all_defaults"] + sorted(CASES))
+def test_no_comment_of_a_constant_is_a_tautology(scene):
+    """Every constant's comment says something true: the command and line it was written on
+    (and that line holds it), or which default it is and the command that would set it, or
+    how it is derived. '// default: default' was the bug."""
+    if scene == "all_defaults":
+        text, file = ALL_DEFAULTS, "defaults.mdsl"
+    else:
+        text, file = (REPO / CASES[scene]).read_text(), CASES[scene]
+    lines = text.split("\n")
+    for name, value, comment in _constant_comments(text, file):
+        words = re.findall(r"[A-Za-z_]+", comment.lower())
+        # 'default: default', 'h h': a word said twice with nothing but a colon or space between.
+        assert not re.search(r"\b(\w+)\b[\s:]+\1\b", comment, re.ASCII | re.I), (name, comment)
+        assert set(words) - {name.lower(), "default", "derived", "the", "of"}, (name, comment)
+        written = re.fullmatch(r"(\\\w+(?:\{[^}]*\})+) \(line (\d+)\)", comment)
+        default = re.fullmatch(r"default (.+) \(no \\(\w+)(?:\{(\w+)\})?\)", comment)
+        if written:
+            assert written.group(1) in lines[int(written.group(2)) - 1], (name, comment)
+        elif default:
+            what, command, parameter = default.groups()
+            assert command in _check._COMMANDS, comment
+            if parameter:
+                assert parameter in _check._PARAMETERS, comment
+            if re.fullmatch(r"[0-9.e+-]+", what):
+                assert float(what) == float(value), (name, comment)
+        else:
+            assert "default" not in words[:1], (name, comment)
+            assert len(words) >= 2, (name, comment)
 
 
 def test_model_no_more_than_the_scene_needs():

@@ -48,12 +48,96 @@ def test_zero_coefficients_prune_their_terms():
                                           "gravity"}
 
 
-def test_prune_is_pure():
-    compiled = pipeline.compile_program(SEED, "s.mdsl")
-    lowered = compiled.program.replace(constants=())
-    before = lowered.terms
-    passes.prune_unused_terms(lowered)
-    assert lowered.terms == before
+# --- frozen IR, pure passes -----------------------------------------------------------------
+# test_prune_is_pure could not fail: the IR is frozen, so the pass could not change its input
+# by assignment. What can break purity is a mutable field (a list an impure pass appends to), a
+# pass that changes its input through object.__setattr__ or a shared list, or a pass whose
+# output depends on something besides its input. Each check below is shown to catch its case.
+
+import dataclasses  # noqa: E402
+
+SCENE_FILES = [EXAMPLES / "seed_dam_break.mdsl", EXAMPLES / "dam_break.mdsl",
+               SCENES / "column_3d.mdsl", SCENES / "walls_2d.mdsl"]
+
+
+def mutable_parts(value, path="program"):
+    """Every place in an IR value that is not immutable (tuples, numbers, strings, None and
+    frozen dataclasses all the way down)."""
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return []
+    if isinstance(value, tuple):
+        return [p for i, v in enumerate(value) for p in mutable_parts(v, f"{path}[{i}]")]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        if not type(value).__dataclass_params__.frozen:
+            return [f"{path}: {type(value).__name__} is not frozen"]
+        return [p for f in dataclasses.fields(value)
+                for p in mutable_parts(getattr(value, f.name), f"{path}.{f.name}")]
+    return [f"{path}: {type(value).__name__} is mutable"]
+
+
+def serial(program: ir.Program) -> str:
+    """Everything a program holds, as text: equal texts, equal programs."""
+    return json.dumps(dataclasses.asdict(program), sort_keys=True, default=repr)
+
+
+def lowered(path):
+    """The program of a scene before the passes, and the one each pass receives."""
+    from mdsl import check, lower, parser
+    from mdsl.diagnostics import DiagnosticSink
+    sink = DiagnosticSink()
+    program = lower.lower(check.check(parser.parse(path.read_text(), path.name, sink), sink), sink)
+    inputs = []
+    for run_pass in pipeline.PASSES:
+        inputs.append((run_pass, program))
+        program = run_pass(program)
+    return inputs
+
+
+def purity_problems(run_pass, program) -> list:
+    """What is wrong with `run_pass` on `program`: a mutable part of its input or output, a
+    change to its input, or a second run that gives something else."""
+    problems = mutable_parts(program)
+    before = serial(program)
+    first = run_pass(program)
+    if serial(program) != before:
+        problems.append("changed its input")
+    problems += mutable_parts(first, "output")
+    if serial(run_pass(program)) != serial(first):
+        problems.append("gave another output the second time")
+    return problems
+
+
+@pytest.mark.parametrize("path", SCENE_FILES, ids=lambda p: p.stem)
+def test_every_pass_is_pure_and_the_ir_immutable(path):
+    inputs = lowered(path)
+    assert [p for p, _ in inputs] == list(pipeline.PASSES)
+    for run_pass, program in inputs:
+        assert purity_problems(run_pass, program) == [], run_pass.__name__
+    final = pipeline.compile_program(path.read_text(), path.name).program
+    assert mutable_parts(final) == []
+
+
+def test_the_purity_checks_catch_impure_passes():
+    """Each kind of impurity, made on purpose, is caught."""
+    (run_pass, program), *_ = lowered(EXAMPLES / "seed_dam_break.mdsl")
+
+    def mutates_its_input(p):
+        object.__setattr__(p, "terms", p.terms[:1])    # what frozen=True does not prevent
+        return p
+    assert "changed its input" in purity_problems(mutates_its_input, program)
+
+    (run_pass, program), *_ = lowered(EXAMPLES / "seed_dam_break.mdsl")
+    counter = []
+
+    def not_deterministic(p):
+        counter.append(1)
+        return p.replace(layers=len(counter))
+    assert "gave another output the second time" in purity_problems(not_deterministic, program)
+
+    def returns_a_list(p):
+        return p.replace(terms=list(p.terms))
+    assert any("list is mutable" in x for x in purity_problems(returns_a_list, program))
+    assert purity_problems(run_pass, program) == []
 
 
 def test_3d_scene_lowers_to_3d_program():
