@@ -232,7 +232,7 @@ def _sizes(program: ir.Program, limits: Limits) -> List[_Problem]:
             + (f"at dx = {program.spacing:.4g} m, with {program.layers} wall layers; "
                f"about {gb:.3g} GB of memory",),
             helps=(("use a larger \\spacing (or \\smoothing)",) if hard else
-                   (f"raise the limit with --max-particles {_fmt_count(_round_up(total))} if "
+                   (f"raise the limit with --max-particles {_round_up(total):.0f} if "
                     "the machine has the memory, or use a larger \\spacing (or \\smoothing)",))))
     cells = s.n_cells
     limit = min(limits.max_cells or HARD_MAX_CELLS, HARD_MAX_CELLS)
@@ -248,7 +248,7 @@ def _sizes(program: ir.Program, limits: Limits) -> List[_Problem]:
             inputs, span=span, origin=origin,
             notes=(_domain_note(program), why),
             helps=(("make the domain smaller, or use a larger \\smoothing",) if hard else
-                   (f"raise the limit with --max-cells {_fmt_count(_round_up(cells))}, or make "
+                   (f"raise the limit with --max-cells {_round_up(cells):.0f}, or make "
                     "the domain smaller, or use a larger \\smoothing",))))
     end, every = program.origin_of("end_time"), program.origin_of("output_every")
     if not s.snapshots <= MAX_SNAPSHOTS:
@@ -295,7 +295,8 @@ def _stretcher(program: ir.Program):
         return dom.span, dom, dom.inputs, f"the domain is {dom.text}"
     fluid = next(s for s in program.sources if s.role == "fluid")
     f_lo, f_hi = lattice.extent(fluid, program.spacing, program.layers)
-    best, reach = fluid, 0.0
+    # A wall is the cause only if it reaches farther beyond the fluid than the fluid is large.
+    best, reach = fluid, max(h - l for l, h in zip(f_lo, f_hi))
     for src in program.sources:
         lo, hi = lattice.extent(src, program.spacing, program.layers)
         r = max(max(fl - l for fl, l in zip(f_lo, lo)), max(h - fh for fh, h in zip(f_hi, hi)))

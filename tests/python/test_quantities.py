@@ -316,7 +316,7 @@ def test_particle_counts_are_limited_and_the_limit_can_be_raised(tmp_path, capsy
     assert code == 1
     assert f"{scene}:5:1: error: the scene needs 37 8" in err
     assert "more than the limit of 20 000 000 (--max-particles)" in err
-    assert "help: raise the limit with --max-particles 38 000 000" in err
+    assert "help: raise the limit with --max-particles 38000000 if" in err
     assert "region 'water' defined here" in err
     out = tmp_path / "ir.json"
     code, err = run_cli([scene, "--emit", "ir", "--max-particles", "40000000", "-o", out], capsys)
