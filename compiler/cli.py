@@ -89,17 +89,21 @@ def make_parser() -> argparse.ArgumentParser:
                         "the scene is checked to fit it, and --emit exe with float builds with "
                         "-DMDSL_REAL=float")
     p.add_argument("--max-particles", metavar="N", type=_count, default=DEFAULT_MAX_PARTICLES,
-                   help=f"refuse a scene with more particles (default: {DEFAULT_MAX_PARTICLES:_}"
-                        "; about 190 bytes each); raise it for a larger run")
+                   help=f"refuse a scene with more than N particles (default: "
+                        f"{DEFAULT_MAX_PARTICLES}, about 190 bytes each); for a larger run raise "
+                        f"it, e.g. --max-particles {10 * DEFAULT_MAX_PARTICLES} (0: only the "
+                        "solver's own limit, 2^32-1)")
     p.add_argument("--max-cells", metavar="N", type=_count, default=DEFAULT_MAX_CELLS,
                    help=f"refuse a scene whose neighbour grid (cells of side 2h over the domain) "
-                        f"has more cells (default: {DEFAULT_MAX_CELLS:_}); raise it for a "
-                        "larger domain")
+                        f"has more than N cells (default: {DEFAULT_MAX_CELLS}); for a larger "
+                        f"domain raise it, e.g. --max-cells {10 * DEFAULT_MAX_CELLS} (0: only "
+                        "the solver's own limit, 2^31-1)")
     p.add_argument("--max-errors", metavar="N", type=_count, default=DEFAULT_MAX_ERRORS,
                    help=f"stop after N errors (default: {DEFAULT_MAX_ERRORS}; 0: no limit)")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="say what is being done: the particle and cell counts, and for --emit "
-                        "exe the compiler command and the time it took")
+                        "exe the compiler command and the time it took (without -v, --emit "
+                        "exe prints one line when standard error is a terminal)")
     p.add_argument("--print-include-dir", action="store_true",
                    help="print the folder holding the runtime headers (mdsl/*.hpp) and exit")
     p.add_argument("--version", action="version", version=f"mdslc {__version__}")

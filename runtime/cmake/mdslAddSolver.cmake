@@ -5,7 +5,8 @@
 # regenerated when the scene, a template, a runtime header or the compiler itself changes.
 #
 # Cache variables that apply to every solver (see docs/cmake.md):
-#   MDSL_PRECISION   double (default) or float: the type of the particle arithmetic
+#   MDSL_PRECISION   double (default) or float: the type of the particle arithmetic (mdslc
+#                    --precision checks the scene's constants fit it)
 #   MDSL_ARCH_FLAGS  extra compile flags such as -march=native or -march=x86-64-v3 (default: none)
 #   MDSL_OPENMP      ON (default) or OFF: OpenMP threads in the solver
 # HDF5 is found by CMake's FindHDF5; point it at a particular installation with HDF5_ROOT.
@@ -61,7 +62,8 @@ function(mdsl_add_solver target)
   file(MAKE_DIRECTORY "${out_dir}")
   add_custom_command(
     OUTPUT "${cpp}"
-    COMMAND "${MDSL_MDSLC}" "${scene_path}" -o "${cpp}" --depfile "${dep}" ${ARG_OPTIONS}
+    COMMAND "${MDSL_MDSLC}" "${scene_path}" -o "${cpp}" --depfile "${dep}" "--precision=${MDSL_PRECISION}"
+            ${ARG_OPTIONS}
     DEPENDS "${scene_path}" "${MDSL_MDSLC}"
     DEPFILE "${dep}"
     COMMENT "mdslc ${scene} -> ${cpp}"

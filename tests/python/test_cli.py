@@ -20,6 +20,24 @@ def test_version_and_help():
         assert word in help_text
 
 
+def test_help_says_the_limits_and_how_to_raise_them():
+    from mdsl import limits, source
+    wide = dict(os.environ, COLUMNS="400")        # argparse would wrap --max-cells at its hyphen
+    text = " ".join(subprocess.run([sys.executable, "-m", "mdsl", "--help"], env=wide,
+                                   capture_output=True, text=True).stdout.split())
+    assert f"(default: {limits.DEFAULT_MAX_PARTICLES}," in text
+    assert f"raise it, e.g. --max-particles {10 * limits.DEFAULT_MAX_PARTICLES}" in text
+    assert f"(default: {limits.DEFAULT_MAX_CELLS});" in text
+    assert f"raise it, e.g. --max-cells {10 * limits.DEFAULT_MAX_CELLS}" in text
+    assert f"at most {source.MAX_SCENE_BYTES} bytes (1 MiB)" in text
+    assert "--max-errors N stop after N errors (default: 20; 0: no limit)" in text
+    docs = " ".join((REPO / "docs" / "language.md").read_text().split())
+    for number in (f"{limits.DEFAULT_MAX_PARTICLES:,}".replace(",", " "),
+                   f"{limits.DEFAULT_MAX_CELLS:,}".replace(",", " "),
+                   f"{limits.MAX_SNAPSHOTS:,}".replace(",", " ")):
+        assert number in docs, number
+
+
 def test_print_include_dir_has_the_runtime():
     result = mdslc("--print-include-dir", check=True)
     include = Path(result.stdout.strip())
@@ -129,7 +147,9 @@ def fake_cxx(tmp_path, monkeypatch):
 
 
 def test_cxxflags_work_exactly_as_help_shows_them(tmp_path, fake_cxx):
-    help_text = " ".join(mdslc("--help").stdout.split())
+    wide = dict(os.environ, COLUMNS="400")        # no line breaks inside the example
+    help_text = " ".join(subprocess.run([sys.executable, "-m", "mdsl", "--help"], env=wide,
+                                        capture_output=True, text=True).stdout.split())
     shown = re.search(r"--cxxflags '([^']+)'", help_text)
     assert shown, "the --cxxflags help shows an example"
     example = shown.group(1)

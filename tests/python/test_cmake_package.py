@@ -127,6 +127,8 @@ def test_cluster_options_reach_the_build(prefix, project, tmp_path):
     verbose = run("cmake", "--build", build, "--verbose").stdout
     compile_line = next(line for line in verbose.splitlines() if "column.cpp.o -c" in line)
     assert "-DMDSL_REAL=float" in compile_line
+    # mdslc checks the scene for the same type the solver is compiled with.
+    assert any("--precision=float" in line for line in verbose.splitlines() if "column.mdsl" in line)
     assert "-march=x86-64" in compile_line and "-mtune=generic" in compile_line
     assert "-fopenmp" not in compile_line
     run(build / "column", "--t-end", "0.01", "--out", "", "--quiet", "--stats", tmp_path / "s.json",
