@@ -152,8 +152,12 @@ def _write_stdout(data: bytes) -> None:
                           "(give a file with -o)")
     try:
         out.flush()
-        out.buffer.write(data)
-        out.buffer.flush()
+        if hasattr(out, "buffer"):
+            out.buffer.write(data)
+            out.buffer.flush()
+        else:                                 # a text stream standing in for stdout
+            out.write(data.decode(errors="surrogateescape"))
+            out.flush()
     except OSError as e:
         # Point the descriptor at /dev/null, so the interpreter's own flush at exit stays quiet.
         try:

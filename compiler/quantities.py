@@ -219,7 +219,7 @@ def _sizes(program: ir.Program, limits: Limits) -> List[_Problem]:
         counts = [(src, lattice.count(src, program.spacing, program.layers))
                   for src in program.sources]
         src, _ = max(counts, key=lambda t: t[1] if math.isfinite(t[1]) else math.inf)
-        hard = limit == HARD_MAX_PARTICLES and not (limits.max_particles or 0) < HARD_MAX_PARTICLES
+        hard = not total <= HARD_MAX_PARTICLES
         per = 4 * program.dim + 9
         gb = total * (per * (8 if limits.precision == "double" else 4) + 18) / 1e9
         out.append(_Problem(
@@ -237,7 +237,7 @@ def _sizes(program: ir.Program, limits: Limits) -> List[_Problem]:
     cells = s.n_cells
     limit = min(limits.max_cells or HARD_MAX_CELLS, HARD_MAX_CELLS)
     if not cells <= limit:
-        hard = limit == HARD_MAX_CELLS and not (limits.max_cells or 0) < HARD_MAX_CELLS
+        hard = not cells <= HARD_MAX_CELLS
         span, origin, inputs, why = _stretcher(program)
         out.append(_Problem(
             f"the neighbour grid needs {_fmt_count(cells)} cells "
@@ -369,10 +369,11 @@ def _sparse_grid(program: ir.Program, sink: DiagnosticSink) -> None:
     span = span or _extreme(inputs)
     sink.warning(
         f"the neighbour grid has {_fmt_count(cells)} cells for {_fmt_count(particles)} "
-        f"particles: every step visits each cell, so the empty ones cost "
-        f"{cells / particles:.3g} times the work of the particles", span,
+        f"particles, {cells / particles:.3g} per particle: every step visits each of them, "
+        "so the run is slower than its particles need", span,
         notes=(why, _domain_note(program)) + _defined(origin),
-        helps=("give a \\domain just around where the fluid can go, or shorten the wall",))
+        helps=("give a \\domain just around where the fluid can go, or shorten the wall "
+               "(at 6 000 cells per particle a run was measured 250 times slower)",))
 
 
 # --- reporting -----------------------------------------------------------------------------------
