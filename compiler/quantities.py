@@ -97,7 +97,19 @@ _RUNTIME: Tuple[Tuple[str, _Formula, Tuple[str, ...]], ...] = (
      lambda c, d, k: c["support"] * c["support"], ("support",)),
     ("the equation of state's B = rho0*c0*c0/7",
      lambda c, d, k: c["rho0"] * c["c0"] * c["c0"] / 7.0, ("rho0", "c0")),
+    # What every step computes, at the edge of the density guard (rho = 2 rho0: p = 127 B),
+    # in the order of compute_rates: p * (1/rho) * (1/rho), then mass * that * F * r.
+    ("the pressure term p/rho^2 at the guard's limit rho = 2 rho0",
+     lambda c, d, k: _p_rho2_at_guard(c), ("tait_B", "rho0")),
+    ("the pressure acceleration of one pair at the guard's limit (mass p/rho^2 F h)",
+     lambda c, d, k: c["mass"] * _p_rho2_at_guard(c) * abs(_gradient_factor(c["h"], d, k))
+     * c["h"], ("mass", "tait_B", "rho0", "h")),
 )
+
+
+def _p_rho2_at_guard(c) -> float:
+    inv = _ratio(1.0, 2.0 * c["rho0"])
+    return 127.0 * c["tait_B"] * inv * inv
 
 
 @dataclass(frozen=True)

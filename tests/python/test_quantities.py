@@ -155,8 +155,10 @@ def assert_solver_can_use(cpp: str, program, limits: Limits):
     d = consts["dim"][0]
     # The kernel's constants (include/mdsl/models/Kernel_*.hpp), written out independently.
     norm = 7 / (4 * math.pi * h * h) if d == 2 else 21 / (16 * math.pi * h * h * h)
+    rho0, B = consts["rho0"][0], consts["tait_B"][0]
+    p_rho2 = 127 * B / (2 * rho0) / (2 * rho0)       # p/rho^2 where the guard stops a run
     for x in (h * h, 1 / h, norm, 5 * norm / (h * h), consts["support"][0] ** 2,
-              consts["rho0"][0] * consts["c0"][0] ** 2):
+              rho0 * consts["c0"][0] ** 2, p_rho2, consts["mass"][0] * p_rho2 * 5 * norm / h):
         assert real.min <= x <= real.max
     s = program.sizes
     assert s.particles <= limits.max_particles and s.n_cells <= limits.max_cells
