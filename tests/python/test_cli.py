@@ -2,7 +2,16 @@
 from __future__ import annotations
 
 import json
+import os
+import pty
+import re
+import shlex
+import stat
+import subprocess
+import sys
 from pathlib import Path
+
+import pytest
 
 from mdsl import cli, pipeline
 
@@ -102,16 +111,6 @@ def test_warnings_do_not_fail(tmp_path):
 
 
 # --- the options as --help shows them ------------------------------------------------------------
-
-import os  # noqa: E402
-import pty  # noqa: E402
-import re  # noqa: E402
-import shlex  # noqa: E402
-import stat  # noqa: E402
-import subprocess  # noqa: E402
-import sys  # noqa: E402
-
-import pytest  # noqa: E402
 
 # A stand-in for the C++ compiler: records its arguments and writes the file -o names (or, when
 # FAKE_CXX_FAIL is set, half of it and fails), so --emit exe can be tested in milliseconds.

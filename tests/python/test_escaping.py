@@ -14,12 +14,11 @@ import random
 import re
 import shutil
 import subprocess
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mdsl import cli, codegen, pipeline
+from mdsl import codegen, pipeline
 
 from conftest import EXAMPLES, mdslc
 

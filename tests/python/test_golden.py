@@ -17,6 +17,7 @@ import sys
 
 import pytest
 
+from mdsl import check as _check
 from mdsl import pipeline
 
 from conftest import REPO
@@ -78,8 +79,6 @@ def test_the_determinism_check_sees_hash_order():
 
 
 # --- the comments of the constants ----------------------------------------------------------
-
-from mdsl import check as _check  # noqa: E402
 
 ALL_DEFAULTS = r"""
 \system{still}

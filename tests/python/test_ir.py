@@ -1,12 +1,13 @@
 """The IR and its passes: the scene's physics and numbers reach the program, nothing more."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
 import pytest
 
-from mdsl import ir, passes, pipeline
+from mdsl import ir, pipeline
 
 from conftest import EXAMPLES, SCENES, mdslc
 
@@ -53,8 +54,6 @@ def test_zero_coefficients_prune_their_terms():
 # by assignment. What can break purity is a mutable field (a list an impure pass appends to), a
 # pass that changes its input through object.__setattr__ or a shared list, or a pass whose
 # output depends on something besides its input. Each check below is shown to catch its case.
-
-import dataclasses  # noqa: E402
 
 SCENE_FILES = [EXAMPLES / "seed_dam_break.mdsl", EXAMPLES / "dam_break.mdsl",
                SCENES / "column_3d.mdsl", SCENES / "walls_2d.mdsl"]

@@ -94,6 +94,10 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
+def vec(v) -> str:
+    return " ".join(map(_num, v))
+
+
 def _cases(rng: random.Random):
     """(ParticleSource, dx, layers, harness line) for random calls of every generator."""
     for _ in range(60):
@@ -109,7 +113,6 @@ def _cases(rng: random.Random):
             flo = tuple(x if d != flat else lo[flat] for d, x in enumerate(lo))
             fhi = tuple(x if d != flat else lo[flat] for d, x in enumerate(hi))
             away = tuple(rng.choice([-1.0, 1.0]) if d == flat else 0.0 for d in range(dim))
-            vec = lambda v: " ".join(map(_num, v))                       # noqa: E731
             yield (("fill_box", (("lo", lo), ("hi", hi))), dx, layers,
                    f"fill_box {dim} {vec(lo)} {vec(hi)} {_num(dx)}")
             yield (("fill_ball", (("center", c), ("radius", r))), dx, layers,

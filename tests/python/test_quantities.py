@@ -15,7 +15,6 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -25,7 +24,7 @@ from mdsl import cli, pipeline, quantities
 from mdsl.diagnostics import UserError
 from mdsl.limits import Limits
 
-from conftest import EXAMPLES, REPO, SCENES, mdslc
+from conftest import EXAMPLES, SCENES, mdslc
 
 SEED = EXAMPLES / "seed_dam_break.mdsl"
 

@@ -10,14 +10,13 @@ import os
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mdsl import check, diagnostics, parser, pipeline, source
-from mdsl.diagnostics import (DEFAULT_MAX_ERRORS, SOURCE_WIDTH, Diagnostic, DiagnosticSink, Span,
-                              UserError, render, split_lines)
+from mdsl import diagnostics, pipeline, source
+from mdsl.diagnostics import (DEFAULT_MAX_ERRORS, SOURCE_WIDTH, Diagnostic, Span, UserError,
+                              render, split_lines)
 
 from conftest import EXAMPLES, REPO, mdslc
 
@@ -279,10 +278,13 @@ def test_every_error_at_a_region_use_points_at_its_definition():
     for case in sorted(CORPUS.glob("*.mdsl")):
         try:
             text = source.decode(case.read_bytes(), case.name)
+        except UserError:
+            continue                                  # not UTF-8: no region to speak of
+        try:
             diags = pipeline.compile_program(text, case.name).warnings
         except UserError as e:
             diags = e.diagnostics
-        lines = split_lines(text) if "text" in dir() else []
+        lines = split_lines(text)
         defined = {m.group(1): n for n, line in enumerate(lines, 1)
                    if (m := re.match(r"\s*\\region\{(\w+)\}", line))}
         for d in diags:
