@@ -353,6 +353,8 @@ def _build(args: argparse.Namespace, compiled: pipeline.Compiled, cpp: str, outp
             raise OutputError(f"cannot write '{output}': {e.strerror}") from None
         try:
             command = build.build_executable(cpp_file, Path(partial), toolchain)
+            # The linker keeps the mode of the (private) temporary file it wrote into.
+            os.chmod(partial, 0o777 & ~_umask())
             os.replace(partial, target)
         except OSError as e:
             raise OutputError(f"cannot write '{output}': {e.strerror}") from None

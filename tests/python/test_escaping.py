@@ -219,6 +219,9 @@ def test_a_solver_built_in_a_hostile_folder_runs_no_command(tmp_path):
     exe = tmp_path / "solver"
     result = mdslc(scene, "--emit", "exe", "-o", exe, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
+    mask = os.umask(0)
+    os.umask(mask)
+    assert exe.stat().st_mode & 0o777 == 0o777 & ~mask      # as the linker would make it
     help_text = subprocess.run([str(exe), "--help"], capture_output=True, text=True, cwd=tmp_path,
                                timeout=60)
     assert help_text.returncode == 0
