@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import List, Optional, Tuple
 
 # BASE_NNNNN.h5, NNNNN the snapshot number (5 digits or more), as the solver writes them.
-_SNAPSHOT = re.compile(r"^(?P<base>.+)_(?P<number>\d{5,})\.h5$")
+_SNAPSHOT = re.compile(r"^(?P<base>.+)_(?P<number>[0-9]{5,})\.h5$")
 FIELDS = ("position", "velocity", "density", "pressure", "id", "kind")
 KINDS = ("fluid", "walls")
 
