@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+import stat
 import sys
 import tempfile
 import time
@@ -175,12 +176,39 @@ def _umask() -> int:
     return mask
 
 
+def _where_to_write(path: str) -> Tuple[Path, bool]:
+    """(the file to write for `path`, whether to write it through a rename).
+
+    A symlink is followed, so that the link stays and its target changes. A path that is a device,
+    a FIFO or a socket (`-o /dev/null`) is written into directly: a rename would put a regular file
+    in its place (as root, even in place of /dev/null itself)."""
+    target = Path(os.path.realpath(path))
+    try:
+        special = not stat.S_ISREG(os.stat(target).st_mode)
+    except FileNotFoundError:
+        special = False
+    except OSError as e:
+        raise OutputError(f"cannot write '{path}': {e.strerror}") from None
+    return target, not special
+
+
+def _write_into(path: str, target: Path, data: bytes) -> None:
+    try:
+        with open(target, "wb") as f:
+            f.write(data)
+    except OSError as e:
+        raise OutputError(f"cannot write '{path}': {e.strerror}") from None
+
+
 def write_atomic(path: str, data: bytes) -> None:
     """Write `path` as a whole or not at all: a temporary file next to it, then a rename."""
     if path == "-":
         _write_stdout(data)
         return
-    target = Path(path)
+    target, through_rename = _where_to_write(path)
+    if not through_rename:
+        _write_into(path, target, data)
+        return
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
                                    dir=str(target.parent) if str(target.parent) else ".")
@@ -340,22 +368,26 @@ def _build(args: argparse.Namespace, compiled: pipeline.Compiled, cpp: str, outp
     if args.verbose or (sys.stderr is not None and sys.stderr.isatty()):
         _stderr(f"mdslc: building solver '{name}' with {toolchain.cxx} "
                 "(this takes a few seconds)\n")
-    target = Path(output)
+    target, through_rename = _where_to_write(output)
     started = time.monotonic()
     with tempfile.TemporaryDirectory(prefix="mdslc-") as tmp:
         cpp_file = Path(tmp) / f"{name}.cpp"
         cpp_file.write_text(cpp)
         try:
+            # Beside the output, so the rename stays on one file system; for a device, here.
             fd, partial = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
-                                           dir=str(target.parent))
+                                           dir=str(target.parent) if through_rename else tmp)
             os.close(fd)
         except OSError as e:
             raise OutputError(f"cannot write '{output}': {e.strerror}") from None
         try:
             command = build.build_executable(cpp_file, Path(partial), toolchain)
-            # The linker keeps the mode of the (private) temporary file it wrote into.
-            os.chmod(partial, 0o777 & ~_umask())
-            os.replace(partial, target)
+            if through_rename:
+                # The linker keeps the mode of the (private) temporary file it wrote into.
+                os.chmod(partial, 0o777 & ~_umask())
+                os.replace(partial, target)
+            else:
+                _write_into(output, target, Path(partial).read_bytes())
         except OSError as e:
             raise OutputError(f"cannot write '{output}': {e.strerror}") from None
         finally:

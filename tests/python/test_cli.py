@@ -310,3 +310,26 @@ def test_written_files_get_the_usual_permissions(tmp_path):
     os.umask(mask)
     for path in (out, tmp_path / "s.d"):
         assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("emit", ["cpp", "ir", "exe"])
+def test_an_output_that_is_a_link_or_a_device_stays_one(emit, tmp_path, fake_cxx):
+    """Atomic writes rename a temporary file onto the output. Onto a symlink that would replace
+    the link with a file, and onto a device (`-o /dev/null`) a regular file would take the device's
+    place (as root, /dev/null itself). So a link is followed and a device is written into; the
+    device here is reached through a link, so that a regression replaces the link, not /dev/null."""
+    real = tmp_path / "real_output"
+    real.write_text("old\n")
+    link = tmp_path / "link_to_file"
+    link.symlink_to(real)
+    device = tmp_path / "link_to_null"
+    device.symlink_to(os.devnull)
+    for out in (link, device):
+        result = mdslc(SEED, "--emit", emit, "-o", out)
+        assert result.returncode == 0, result.stderr
+        assert out.is_symlink(), f"-o {out.name}: the link was replaced by a file"
+    assert stat.S_ISCHR(os.stat(os.devnull).st_mode)
+    assert real.read_text() != "old\n"  # the link's target got the output
+    # No temporary file left behind, and nothing else written (cxx.log: the stand-in compiler's).
+    expected = {"real_output", "link_to_file", "link_to_null", "fake_cxx.py"}
+    assert {p.name for p in tmp_path.iterdir()} == expected | ({"cxx.log"} if emit == "exe" else set())
