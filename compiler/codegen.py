@@ -92,7 +92,8 @@ def context(program: ir.Program) -> Dict[str, object]:
         raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
     kernel_type, kernel_header, kernel_title = _KERNELS[program.kernel]
     terms = {t.name for t in program.terms}
-    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp"]
+    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp",
+                          "mdsl/models/PairApproach_Monaghan1992.hpp"]
     headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
     headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
                 "mdsl/solver_support.hpp"]

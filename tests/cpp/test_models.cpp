@@ -2,11 +2,13 @@
 // on a regular 2D lattice around one particle (no boundary: the kernel support is full).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
 #include "mdsl/models/ArtificialViscosity_Monaghan1992.hpp"
 #include "mdsl/models/DensityDiffusion_Molteni2009.hpp"
+#include "mdsl/models/PairApproach_Monaghan1992.hpp"
 #include "mdsl/models/Kernel_Wendland1995.hpp"
 #include "mdsl/models/Viscosity_Morris1997.hpp"
 
@@ -72,13 +74,39 @@ TEST_CASE("Molteni & Colagrossi (2009) diffusion approximates delta h c0 times t
     CHECK(diffusion.rate(real(rho0), real(rho0 + 1), real(volume), real(-1), real(dx * dx)) > 0);
 }
 
+TEST_CASE("Monaghan (1992) mu_ij: the pair approach rate the solver's pair loop computes", "[models]") {
+    // The generated rates stage calls exactly this function (tests/python/test_golden.py checks
+    // that it does), once per pair, for the time step and for Pi_ij.
+    const double eta2 = 0.01 * h * h;
+    const mdsl::PairApproachMonaghan1992 approach{real(h), real(eta2)};
+    const double r2 = dx * dx;
+    // mu = h v.r / (r^2 + eta^2), to round-off.
+    CHECK(double(approach.mu(real(-0.5 * dx), real(r2))) == Approx(h * (-0.5 * dx) / (r2 + eta2)).epsilon(1e-12));
+    CHECK(approach.mu(real(-0.5 * dx), real(r2)) < 0);  // approaching pairs are negative ...
+    CHECK(approach.mu(real(+0.5 * dx), real(r2)) > 0);  // ... receding ones positive
+    CHECK(approach.mu(real(0), real(r2)) == 0);         // sliding past each other: no approach
+    // Finite for coincident particles (the softening), and bounded by 5 |v_ij| (r/(r^2 + eta^2)
+    // peaks at r = eta = 0.1 h): the bound docs/design.md uses to justify the time-step guard.
+    CHECK(approach.mu(real(0), real(0)) == 0);
+    const double speed = 3.0;
+    double largest = 0;
+    for (int k = 1; k <= 400; ++k) {
+        const double r = 2 * h * k / 400;  // along the line of centres: v.r = -speed r
+        largest = std::max(largest, std::abs(double(approach.mu(real(-speed * r), real(r * r)))));
+    }
+    CHECK(largest <= 5 * speed * (1 + 1e-12));
+    CHECK(largest >= 4.9 * speed);
+}
+
 TEST_CASE("Monaghan (1992) artificial viscosity acts only on approaching pairs", "[models]") {
-    const mdsl::ArtificialViscosityMonaghan1992 av{real(0.1), real(h), real(0.01 * h * h)};
+    const double eta2 = 0.01 * h * h;
+    const mdsl::PairApproachMonaghan1992 approach{real(h), real(eta2)};
+    const mdsl::ArtificialViscosityMonaghan1992 av{real(0.1)};
     const real r2 = real(dx * dx);
-    CHECK(av.pi(av.mu(real(+0.5 * dx), r2), real(40), real(1000)) == 0);          // receding
-    const real approaching = av.pi(av.mu(real(-0.5 * dx), r2), real(40), real(1000));
-    CHECK(approaching > 0);                                                 // a repulsive pressure
+    CHECK(av.pi(approach.mu(real(+0.5 * dx), r2), real(40), real(1000)) == 0);  // receding
+    const real approaching = av.pi(approach.mu(real(-0.5 * dx), r2), real(40), real(1000));
+    CHECK(approaching > 0);                                                     // a repulsive pressure
     // Pi = -alpha c mu / rho with mu = h v.r / (r^2 + eta^2).
-    const double mu = h * (-0.5 * dx) / (dx * dx + 0.01 * h * h);
+    const double mu = h * (-0.5 * dx) / (dx * dx + eta2);
     CHECK(double(approaching) == Approx(-0.1 * 40 * mu / 1000).epsilon(1e-5));
 }

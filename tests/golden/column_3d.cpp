@@ -18,6 +18,7 @@
 #include <mdsl/config.hpp>
 #include <mdsl/models/Kernel_Wendland1995.hpp>
 #include <mdsl/models/EOS_Tait_Monaghan1994.hpp>
+#include <mdsl/models/PairApproach_Monaghan1992.hpp>
 #include <mdsl/models/DensityDiffusion_Molteni2009.hpp>
 #include <mdsl/models/ArtificialViscosity_Monaghan1992.hpp>
 #include <mdsl/models/Viscosity_Morris1997.hpp>
@@ -70,7 +71,8 @@ using Grid = mdsl::CellGrid<dim>;
 
 constexpr mdsl::WendlandC2<dim> kernel{h};
 constexpr mdsl::TaitEOS eos{rho0, c0};
-constexpr mdsl::ArtificialViscosityMonaghan1992 artificial_viscosity{alpha, h, eta2};
+constexpr mdsl::PairApproachMonaghan1992 pair_approach{h, eta2};  // mu_ij, for the time step and Pi_ij
+constexpr mdsl::ArtificialViscosityMonaghan1992 artificial_viscosity{alpha};
 constexpr mdsl::DensityDiffusionMolteni2009 density_diffusion{diffusion_coeff, eta2};
 constexpr mdsl::LaminarViscosityMorris1997 laminar_viscosity{mu, eta2};
 constexpr auto fluid = static_cast<std::uint8_t>(mdsl::Kind::fluid);
@@ -244,7 +246,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
                     const real wy = vyi - vy[j];
                     const real wz = vzi - vz[j];
                     const real vdotr = wx * rx + wy * ry + wz * rz;
-                    const real mu_ij = h * vdotr / (r2 + eta2);  // Monaghan's mu_ij, for the CFL and Pi_ij
+                    const real mu_ij = pair_approach.mu(vdotr, r2);  // for the CFL and Pi_ij
                     approach_i = std::max(approach_i, std::abs(mu_ij));
 
                     // continuity

@@ -17,6 +17,7 @@
 #include <mdsl/config.hpp>
 #include <mdsl/models/Kernel_Wendland1995.hpp>
 #include <mdsl/models/EOS_Tait_Monaghan1994.hpp>
+#include <mdsl/models/PairApproach_Monaghan1992.hpp>
 #include <mdsl/models/DensityDiffusion_Molteni2009.hpp>
 #include <mdsl/models/ArtificialViscosity_Monaghan1992.hpp>
 #include <mdsl/neighbour_grid.hpp>
@@ -66,7 +67,8 @@ using Grid = mdsl::CellGrid<dim>;
 
 constexpr mdsl::WendlandC2<dim> kernel{h};
 constexpr mdsl::TaitEOS eos{rho0, c0};
-constexpr mdsl::ArtificialViscosityMonaghan1992 artificial_viscosity{alpha, h, eta2};
+constexpr mdsl::PairApproachMonaghan1992 pair_approach{h, eta2};  // mu_ij, for the time step and Pi_ij
+constexpr mdsl::ArtificialViscosityMonaghan1992 artificial_viscosity{alpha};
 constexpr mdsl::DensityDiffusionMolteni2009 density_diffusion{diffusion_coeff, eta2};
 constexpr auto fluid = static_cast<std::uint8_t>(mdsl::Kind::fluid);
 
@@ -225,7 +227,7 @@ void compute_rates(const Grid& grid, Particles& particles) {
                     const real wx = vxi - vx[j];
                     const real wy = vyi - vy[j];
                     const real vdotr = wx * rx + wy * ry;
-                    const real mu_ij = h * vdotr / (r2 + eta2);  // Monaghan's mu_ij, for the CFL and Pi_ij
+                    const real mu_ij = pair_approach.mu(vdotr, r2);  // for the CFL and Pi_ij
                     approach_i = std::max(approach_i, std::abs(mu_ij));
 
                     // continuity

@@ -77,3 +77,17 @@ def test_kernel_choice_reaches_the_code():
     assert "Kernel_MonaghanLattanzio1985.hpp" in cubic and "Wendland" not in cubic
     wendland = generate(CASES["seed_dam_break"])
     assert "constexpr mdsl::WendlandC2<dim> kernel{h};" in wendland
+
+
+def test_pair_loop_calls_the_tested_mu():
+    """tests/cpp/test_models.cpp checks PairApproachMonaghan1992::mu; that test means something only
+    if the generated pair loop calls that function rather than a copy of its formula, with and
+    without artificial viscosity (the time step needs mu_ij either way)."""
+    text = (REPO / CASES["seed_dam_break"]).read_text()
+    without_av, _ = pipeline.compile_to_cpp(text + "\\parameter{alpha}{0}\n", "s.mdsl")
+    for cpp in (generate(CASES["dam_break"]), generate(CASES["column_3d"]), without_av):
+        assert "const real mu_ij = pair_approach.mu(vdotr, r2);" in cpp
+        assert "constexpr mdsl::PairApproachMonaghan1992 pair_approach{h, eta2};" in cpp
+        assert "/ (r2 + eta2)" not in cpp  # no inline copy of the formula
+    assert "artificial_viscosity.pi(mu_ij" in generate(CASES["dam_break"])
+    assert "artificial_viscosity" not in without_av

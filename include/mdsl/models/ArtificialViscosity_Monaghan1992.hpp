@@ -3,8 +3,9 @@
 // Annu. Rev. Astron. Astrophys. 30:543-574, eq. (4.1) with beta = 0:
 //
 //   Pi_ij = -alpha * cbar_ij * mu_ij / rhobar_ij   when v_ij . r_ij < 0 (approaching), else 0,
-//   mu_ij = h v_ij . r_ij / (r_ij^2 + eta^2).
 //
+// with mu_ij = h v_ij . r_ij / (r_ij^2 + eta^2) from PairApproach_Monaghan1992.hpp (the time-step
+// condition needs mu_ij for every pair too, so the solver computes it once and passes it here).
 // It enters the momentum equation beside the pressure term: dv_i/dt -= sum_j m_j Pi_ij grad_i W_ij.
 #include "../config.hpp"
 
@@ -12,14 +13,9 @@ namespace mdsl {
 
 struct ArtificialViscosityMonaghan1992 {
     real alpha;  // dimensionless, typically 0.01-0.1
-    real h;      // smoothing length
-    real eta2;   // softening, 0.01 h^2
 
-    // mu_ij: the relative approach speed scaled by h/r. The time-step condition needs it for
-    // every pair too, so the solver computes it once per pair and passes it to pi().
-    real mu(real vdotr, real r2) const { return h * vdotr / (r2 + eta2); }
-
-    // Pi_ij for a pair with mu_ij = mu(v_ij . r_ij, r^2); zero for receding pairs (mu_ij >= 0).
+    // Pi_ij for a pair with approach rate mu_ij (PairApproachMonaghan1992::mu); zero for receding
+    // pairs (mu_ij >= 0).
     real pi(real mu_ij, real c_mean, real rho_mean) const {
         return mu_ij < real(0) ? -alpha * c_mean * mu_ij / rho_mean : real(0);
     }
