@@ -16,6 +16,8 @@
 #include <utility>
 #include <vector>
 
+#include "mdsl/io/error_text.hpp"
+
 namespace mdsl {
 
 class JsonObject {
@@ -46,11 +48,16 @@ public:
 
     void write_file(const std::string& path) const {
         std::FILE* f = std::fopen(path.c_str(), "w");
-        if (!f) throw std::runtime_error("cannot write JSON file '" + path + "': " + std::strerror(errno));
+        if (!f) throw std::runtime_error("cannot write JSON file '" + path + "': " + system_error_text(errno));
         const std::string text = str();
+        // A full disk often shows only when fclose flushes the buffer: keep the first reason.
+        errno = 0;
         const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+        int err = wrote ? 0 : errno;
+        errno = 0;
         const bool closed = std::fclose(f) == 0;
-        if (!wrote || !closed) throw std::runtime_error("cannot write JSON file '" + path + "'");
+        if (!closed && err == 0) err = errno;
+        if (!wrote || !closed) throw std::runtime_error("cannot write JSON file '" + path + "': " + system_error_text(err));
     }
 
 private:

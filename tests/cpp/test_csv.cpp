@@ -69,5 +69,12 @@ TEST_CASE("CsvWriter errors", "[io][csv]") {
                       Catch::Contains("unknown CSV field 'presure'") && Catch::Contains("vx, vy, vz, p, speed, kind"));
     CHECK_THROWS_WITH(mdsl::CsvWriter(path, 2, {"p", "p"}), Catch::Contains("twice"));
     CHECK_THROWS_AS(mdsl::CsvWriter(tmp.str("no/such/dir/run.csv"), 2, {}), std::runtime_error);
-    CHECK_THROWS_WITH(mdsl::CsvWriter(tmp.str("no/such/dir/run.csv"), 2, {}), Catch::Contains("cannot open CSV file"));
+    CHECK_THROWS_WITH(mdsl::CsvWriter(tmp.str("no/such/dir/run.csv"), 2, {}),
+                      Catch::Contains("cannot open CSV file") && Catch::Contains("No such file or directory"));
+}
+
+TEST_CASE("CsvWriter on a full disk says so (/dev/full)", "[io][csv]") {
+    // The header is flushed when the file is opened, so a full disk shows at once, with the reason.
+    CHECK_THROWS_WITH(mdsl::CsvWriter("/dev/full", 2, {}),
+                      Catch::Contains("cannot write CSV file '/dev/full'") && Catch::Contains("No space left on device"));
 }

@@ -48,5 +48,9 @@ TEST_CASE("JsonObject writes files and reports failures", "[stats]") {
     o.write_file(tmp.str("stats.json"));
     CHECK(mdsl_test::read_text(tmp.str("stats.json")) == "{\n  \"ok\": false\n}\n");
     CHECK_THROWS_AS(o.write_file(tmp.str("missing/dir/stats.json")), std::runtime_error);
-    CHECK_THROWS_WITH(o.write_file(tmp.str("missing/dir/stats.json")), Catch::Contains("stats.json"));
+    CHECK_THROWS_WITH(o.write_file(tmp.str("missing/dir/stats.json")),
+                      Catch::Contains("stats.json") && Catch::Contains("No such file or directory"));
+    // A full disk: fopen succeeds, the data fails at fclose; the reason must still reach the message.
+    CHECK_THROWS_WITH(o.write_file("/dev/full"),
+                      Catch::Contains("cannot write JSON file '/dev/full'") && Catch::Contains("No space left on device"));
 }

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "mdsl/config.hpp"
+#include "mdsl/io/error_text.hpp"
 #include "mdsl/io/snapshot.hpp"
 
 namespace mdsl {
@@ -37,7 +38,7 @@ public:
             fields_.push_back(field_of(f));
         }
         file_ = std::fopen(path.c_str(), "w");
-        if (!file_) throw std::runtime_error("cannot open CSV file '" + path + "' for writing: " + std::strerror(errno));
+        if (!file_) throw std::runtime_error("cannot open CSV file '" + path + "' for writing: " + system_error_text(errno));
         std::string header = dim == 2 ? "t,id,x,y,rho" : "t,id,x,y,z,rho";
         for (const std::string& f : extra_fields) header += "," + f;
         header += "\n";
@@ -122,11 +123,18 @@ private:
         return "unknown CSV field '" + f + "'" + where;
     }
 
+    // A full disk shows up at fputs or, with a buffered stream, only at fflush; either way the
+    // message says why (errno is read right after the call that failed).
     void put(const char* text) {
-        if (std::fputs(text, file_) < 0) throw std::runtime_error("cannot write CSV file '" + path_ + "'");
+        errno = 0;
+        if (std::fputs(text, file_) < 0) fail(errno);
     }
     void flush() {
-        if (std::fflush(file_) != 0) throw std::runtime_error("cannot write CSV file '" + path_ + "'");
+        errno = 0;
+        if (std::fflush(file_) != 0) fail(errno);
+    }
+    [[noreturn]] void fail(int err) const {
+        throw std::runtime_error("cannot write CSV file '" + path_ + "': " + system_error_text(err));
     }
 
     std::string path_;
