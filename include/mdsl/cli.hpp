@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -99,13 +100,16 @@ inline double parse_positive(const std::string& opt, const std::string& text) {
     return v;
 }
 
+// Any whole number >= 0; a count beyond int (or beyond what strtol reads) is kept as INT_MAX:
+// the run caps it at a few threads per processor anyway and says so (threads.hpp).
 inline int parse_threads(const std::string& text) {
     errno = 0;
     char* end = nullptr;
     const long v = std::strtol(text.c_str(), &end, 10);
-    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || v > 1000000)
+    if (text.empty() || end != text.c_str() + text.size())
         throw UsageError("--threads expects a whole number, got '" + text + "' (0 = OpenMP default)");
     if (v < 0) throw UsageError("--threads must be 0 (OpenMP default) or more, got " + text);
+    if (errno == ERANGE || v > long(std::numeric_limits<int>::max())) return std::numeric_limits<int>::max();
     return int(v);
 }
 
@@ -155,7 +159,8 @@ inline std::string help_text(const SolverInfo& info) {
          info.out_dir + ")\n";
     h += "  --csv FILE         also write fluid particles to a CSV file (default: none)\n";
     h += "  --csv-fields LIST  extra CSV columns, comma-separated, from: " + fields + " (default: none)\n";
-    h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores (default: 0)\n";
+    h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores; at most 4 per core are\n"
+         "                     used (default: 0)\n";
     h += "  --stats FILE.json  write run statistics (steps, timings, particle counts) as JSON (default: none)\n";
     h += "  --quiet            no progress line on stderr (default: progress shown)\n";
     h += "  -h, --help         show this help and exit\n\n";

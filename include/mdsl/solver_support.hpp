@@ -20,6 +20,7 @@
 #include "particles.hpp"
 #include "progress.hpp"
 #include "stats.hpp"
+#include "threads.hpp"
 
 namespace mdsl {
 

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <iostream>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -74,6 +75,10 @@ TEST_CASE("CLI usage errors say what to fix", "[cli]") {
     CHECK_THAT(usage_error({"--every", "-1"}), Catch::Contains("--every must be greater than 0"));
     CHECK_THAT(usage_error({"--threads", "-1"}), Catch::Contains("--threads must be 0"));
     CHECK_THAT(usage_error({"--threads", "2.5"}), Catch::Contains("whole number"));
+    CHECK_THAT(usage_error({"--threads", "-99999999999999999999"}), Catch::Contains("--threads must be 0"));
+    // Counts beyond int are not an error here: the run caps every request (threads.hpp) and says so.
+    CHECK(parse({"--threads", "99999999999999999999"})->threads == std::numeric_limits<int>::max());
+    CHECK(parse({"--threads", "2000000"})->threads == 2000000);
     CHECK_THAT(usage_error({"--csv", "a.csv", "--csv-fields", "vz"}),
                Catch::Contains("'vz'") && Catch::Contains("3D") && Catch::Contains("vx, vy, p, speed, kind"));
     CHECK_THAT(usage_error({"--csv", "a.csv", "--csv-fields", "vx,,p"}), Catch::Contains("empty entry"));

@@ -378,7 +378,9 @@ int main(int argc, char** argv) {
     try {
         const auto options = mdsl::parse_run_options(argc, argv, info);
         if (!options) return 0;  // --help
-        if (options->threads > 0) mdsl::set_threads(options->threads);
+        const mdsl::ThreadChoice threads = mdsl::choose_threads(options->threads);
+        if (!threads.note.empty()) std::fprintf(stderr, "%s: warning: %s\n", info.program.c_str(), threads.note.c_str());
+        mdsl::set_threads(threads.used);
 
         Particles particles = make_particles();
         Grid grid = make_grid();
