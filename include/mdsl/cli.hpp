@@ -173,7 +173,9 @@ inline std::string help_text(const SolverInfo& info) {
     h += "      fluid particles only, sorted by id\n\n";
     h += "Exit status:\n";
     h += "  0  the run reached the end time\n";
-    h += "  1  usage error (bad option) or I/O error (cannot write output)\n";
+    h += "  1  usage error: a bad option, or outputs that cannot be written or would overwrite each\n"
+         "     other, the snapshots, the scene or the solver (all checked before the run starts);\n"
+         "     or an output that failed during the run (e.g. a full disk; the reason is given)\n";
     h += "  3  the run became unstable (e.g. non-finite values) and was stopped\n";
     return h;
 }

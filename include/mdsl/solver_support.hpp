@@ -17,6 +17,7 @@
 #include "config.hpp"
 #include "io/csv.hpp"
 #include "io/hdf5_snapshots.hpp"
+#include "output_paths.hpp"
 #include "particles.hpp"
 #include "progress.hpp"
 #include "stats.hpp"
@@ -24,9 +25,10 @@
 
 namespace mdsl {
 
-// Exit statuses of a generated solver (documented in its --help).
+// Exit statuses of a generated solver (documented in its --help and in docs/design.md).
 constexpr int exit_ok = 0;
-constexpr int exit_unstable = 3;
+constexpr int exit_io = 1;        // usage error, or an output that could not be written
+constexpr int exit_unstable = 3;  // the guard stopped the run (or its time step collapsed)
 
 // What the second kick of a step found, for the time-step control and the guard.
 struct StepSummary {
@@ -187,7 +189,6 @@ public:
         const std::size_t n_fluid_now = static_cast<std::size_t>(
             std::count(kind.begin(), kind.end(), static_cast<std::uint8_t>(Kind::fluid)));
         JsonObject stats = common(t, steps, wall, n_fluid_now, "ok", out);
-        if (!options_.stats_path.empty()) stats.write_file(options_.stats_path);
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: finished t = %g s in %llu steps, %.2f s wall, %.3g particle-steps/s\n"
@@ -196,7 +197,7 @@ public:
                          rate(wall), dt_min_ == inf() ? 0.0 : dt_min_, dt_max_, max_speed_, removed);
             print_outputs(out);
         }
-        return exit_ok;
+        return conclude(stats, exit_ok);
     }
 
     int fail_unstable(std::uint64_t step, double t, const UnhealthyParticle& p, Outputs& out) {
@@ -217,11 +218,64 @@ public:
         const double wall = elapsed();
         JsonObject stats = common(t, step, wall, n_fluid_ - removed, "unstable", out);
         stats.add("message", std::string(message));
-        if (!options_.stats_path.empty()) stats.write_file(options_.stats_path);
-        return exit_unstable;
+        return conclude(stats, exit_unstable);
+    }
+
+    // Writes one snapshot to every output; false (with the reason kept for fail_output) when a
+    // writer failed, e.g. on a full disk.
+    bool write(Outputs& out, const SnapshotData& s) {
+        try {
+            out.write(s);
+            return true;
+        } catch (const std::exception& e) {
+            output_error_ = e.what();
+            return false;
+        }
+    }
+
+    // The run stops because an output could not be written (exit 1); what was written before stays.
+    int fail_output(std::uint64_t step, double t, const Outputs& out) {
+        std::fprintf(stderr, "%s: error: %s\n  the run stopped at step %llu, t = %.6g s", info_.scene_name.c_str(),
+                     output_error_.c_str(), static_cast<unsigned long long>(step), t);
+        if (out.count() > 0) std::fprintf(stderr, "; the outputs up to t = %g s were written", out.last_time());
+        std::fprintf(stderr, "\n");
+        JsonObject stats = common(t, step, elapsed(), n_fluid_ - removed, "output_error", out);
+        stats.add("message", output_error_);
+        return conclude(stats, exit_io);
     }
 
 private:
+    // Writes the statistics (when asked for) and returns the exit status. A failed write makes an
+    // otherwise good run an I/O error (1), but never hides a more important status: an unstable
+    // run still exits 3, and the message says both.
+    int conclude(JsonObject& stats, int status) const {
+        stats.add("exit_status", static_cast<std::int64_t>(status));
+        if (options_.stats_path.empty()) return status;
+        try {
+            stats.write_file(options_.stats_path);
+            return status;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "%s: error: %s\n", info_.scene_name.c_str(), e.what());
+            if (status == exit_ok) {
+                std::fprintf(stderr, "  the run itself finished; only its statistics are lost (exit status %d)\n",
+                             exit_io);
+                return exit_io;
+            }
+            std::fprintf(stderr, "  the statistics are lost; the exit status stays %d (%s)\n", status,
+                         status_text(status));
+            return status;
+        }
+    }
+
+    static const char* status_text(int status) {
+        switch (status) {
+            case exit_ok: return "the run finished";
+            case exit_io: return "an output could not be written";
+            case exit_unstable: return "the run became unstable";
+            default: return "see --help";
+        }
+    }
+
     static double inf() { return std::numeric_limits<double>::infinity(); }
     double elapsed() const {
         return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
@@ -266,6 +320,7 @@ private:
 
     SolverInfo info_;
     RunOptions options_;
+    std::string output_error_;
     real mass_;
     real c0_ = 0, rho0_ = 0;
     int threads_ = 1;

@@ -378,6 +378,8 @@ int main(int argc, char** argv) {
     try {
         const auto options = mdsl::parse_run_options(argc, argv, info);
         if (!options) return 0;  // --help
+        // Every output path, before any work: a mistake costs nothing and no file is lost.
+        mdsl::check_output_paths(*options, info.scene_name, info.scene_file);
         const mdsl::ThreadChoice threads = mdsl::choose_threads(options->threads);
         if (!threads.note.empty()) std::fprintf(stderr, "%s: warning: %s\n", info.program.c_str(), threads.note.c_str());
         mdsl::set_threads(threads.used);
@@ -393,7 +395,7 @@ int main(int argc, char** argv) {
         record.start(c0, rho0, grid.n_cells(), mdsl::max_threads(), h, dx);
 
         mdsl::Outputs outputs(info, *options);
-        outputs.write(snapshot(particles, 0.0, 0));
+        if (!record.write(outputs, snapshot(particles, 0.0, 0))) return record.fail_output(0, 0.0, outputs);
         mdsl::OutputClock clock(options->every, options->t_end);
         mdsl::Progress progress(options->t_end, options->quiet);
 
@@ -413,7 +415,8 @@ int main(int argc, char** argv) {
                 progress.finish();
                 return record.fail_unstable(step, t, bad, outputs);
             }
-            if (clock.output_due(t)) outputs.write(snapshot(particles, t, step));
+            if (clock.output_due(t) && !record.write(outputs, snapshot(particles, t, step)))
+                return record.fail_output(step, t, outputs);
             progress.update(t, dt, step, particles.size());
         }
         progress.finish();
