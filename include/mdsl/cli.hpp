@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -31,6 +32,7 @@ struct RunOptions {
     int threads = 0;                      // 0: OpenMP default
     std::string stats_path;               // empty: no statistics file
     bool quiet = false;
+    std::uint64_t max_snapshots = 100000;  // --max-snapshots: the most output times a run may have
 };
 
 // What the generated solver knows about itself; t_end, every and out_dir are the defaults.
@@ -85,7 +87,7 @@ inline const std::vector<OptionSpec>& option_specs() {
     static const std::vector<OptionSpec> specs = {
         {"--t-end", "T"},        {"--every", "DT"},        {"--out", "DIR"},  {"--csv", "FILE"},
         {"--csv-fields", "LIST"}, {"--threads", "N"},       {"--stats", "FILE.json"},
-        {"--quiet", nullptr},     {"--help", nullptr},
+        {"--quiet", nullptr},     {"--max-snapshots", "N"}, {"--help", nullptr},
     };
     return specs;
 }
@@ -94,8 +96,10 @@ inline double parse_positive(const std::string& opt, const std::string& text) {
     errno = 0;
     char* end = nullptr;
     const double v = std::strtod(text.c_str(), &end);
-    if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+    if (text.empty() || end != text.c_str() + text.size() || (errno == ERANGE && std::abs(v) > 1) || !std::isfinite(v))
         throw UsageError(opt + " expects a number in seconds, got '" + text + "' (e.g. " + opt + " 0.5)");
+    if (errno == ERANGE && v != 0)  // below the smallest normal double: no time step could resolve it
+        throw UsageError(opt + " " + text + " is too small to compute with (below 1e-307 s)");
     if (!(v > 0)) throw UsageError(opt + " must be greater than 0, got " + text);
     return v;
 }
@@ -111,6 +115,35 @@ inline int parse_threads(const std::string& text) {
     if (v < 0) throw UsageError("--threads must be 0 (OpenMP default) or more, got " + text);
     if (errno == ERANGE || v > long(std::numeric_limits<int>::max())) return std::numeric_limits<int>::max();
     return int(v);
+}
+
+inline std::uint64_t parse_count(const std::string& opt, const std::string& text) {
+    errno = 0;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    if (text.empty() || text[0] == '-' || end != text.c_str() + text.size() || errno == ERANGE || v == 0)
+        throw UsageError(opt + " expects a whole number of at least 1, got '" + text + "'");
+    return std::uint64_t(v);
+}
+
+// A run writes output at t = 0, every `every` seconds and at t_end, and its steps are cut to land
+// on each of these times; so the number of output times bounds how many steps the run takes at
+// least, even with no output files. An absurd number (--every 1e-300 gave 1e-300 s steps, a
+// snapshot each, forever) is refused with the number, the limit and how to raise it.
+inline void check_output_count(const RunOptions& o, bool every_given, bool t_end_given) {
+    const double n = std::ceil(o.t_end / o.every) + 1;
+    if (n <= double(o.max_snapshots)) return;
+    char count[64];
+    if (std::isfinite(n))
+        std::snprintf(count, sizeof count, n < 1e15 ? "%.0f" : "%.3g", n);
+    else
+        std::snprintf(count, sizeof count, "more than 1e308");
+    const std::string every = "--every " + format_number(o.every) + (every_given ? "" : " (the scene's \\output)");
+    const std::string t_end = "--t-end " + format_number(o.t_end) + (t_end_given ? "" : " (the scene's \\endtime)");
+    throw UsageError(every + " with " + t_end + " means " + count +
+                     " output times, and every step would be cut to land on them; the limit is " +
+                     std::to_string(o.max_snapshots) +
+                     ": give a larger --every or a smaller --t-end, or raise the limit with --max-snapshots N");
 }
 
 inline std::vector<std::string> parse_fields(const std::string& text, int dim) {
@@ -163,6 +196,8 @@ inline std::string help_text(const SolverInfo& info) {
          "                     used (default: 0)\n";
     h += "  --stats FILE.json  write run statistics (steps, timings, particle counts) as JSON (default: none)\n";
     h += "  --quiet            no progress line on stderr (default: progress shown)\n";
+    h += "  --max-snapshots N  the most output times (t_end/every + 1) a run may have: steps are cut to\n"
+         "                     land on each, so a tiny --every is refused rather than run (default: 100000)\n";
     h += "  -h, --help         show this help and exit\n\n";
     h += "Outputs:\n";
     h += "  DIR/" + info.scene_name + "_NNNNN.h5  one HDF5 file per snapshot: /position and /velocity (n x 3,\n";
@@ -187,7 +222,7 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
     o.t_end = info.t_end;
     o.every = info.every;
     o.out_dir = info.out_dir;
-    bool fields_given = false;
+    bool fields_given = false, every_given = false, t_end_given = false;
 
     for (int a = 1; a < argc; ++a) {
         const std::string arg = argv[a];
@@ -235,8 +270,12 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
 
         if (name == "--t-end") {
             o.t_end = detail::parse_positive(name, value);
+            t_end_given = true;
         } else if (name == "--every") {
             o.every = detail::parse_positive(name, value);
+            every_given = true;
+        } else if (name == "--max-snapshots") {
+            o.max_snapshots = detail::parse_count(name, value);
         } else if (name == "--out") {
             o.out_dir = value;
         } else if (name == "--csv") {
@@ -254,6 +293,7 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
     }
     if (fields_given && o.csv_path.empty())
         throw UsageError("--csv-fields has no effect without --csv FILE; add --csv out.csv");
+    detail::check_output_count(o, every_given, t_end_given);
     return o;
 }
 

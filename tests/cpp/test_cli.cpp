@@ -61,6 +61,34 @@ TEST_CASE("CLI accepts '--opt value' and '--opt=value'", "[cli]") {
     CHECK(parse({"--t-end", "1e-3", "--t-end", "7"})->t_end == 7.0);  // the last one wins
 }
 
+TEST_CASE("CLI refuses an absurd number of output times, saying the number, the limit and the way out", "[cli]") {
+    // --every 1e-300 took 1e-300 s steps forever, writing a snapshot each.
+    CHECK_THAT(usage_error({"--every", "1e-300"}),
+               Catch::Contains("--every 1e-300") && Catch::Contains("--t-end 2 (the scene's \\endtime)") &&
+                   Catch::Contains("2e+300 output times") && Catch::Contains("limit is 100000") &&
+                   Catch::Contains("--max-snapshots N"));
+    CHECK_THAT(usage_error({"--t-end", "1e6"}),
+               Catch::Contains("--every 0.02 (the scene's \\output)") && Catch::Contains("50000001 output times"));
+    CHECK_THAT(usage_error({"--every", "1e-307", "--t-end", "1e10"}), Catch::Contains("more than 1e308 output times"));
+    CHECK_THAT(usage_error({"--every", "4.9e-324"}), Catch::Contains("too small to compute with"));
+    // At the limit it runs; above, the limit can be raised.
+    CHECK(parse({"--every", "0.001", "--t-end", "99.999"}));
+    CHECK_THAT(usage_error({"--every", "0.001", "--t-end", "100"}), Catch::Contains("100001 output times"));
+    const auto raised = parse({"--every", "0.001", "--t-end", "100", "--max-snapshots", "200000"});
+    REQUIRE(raised);
+    CHECK(raised->max_snapshots == 200000);
+    CHECK_THAT(usage_error({"--max-snapshots", "0"}), Catch::Contains("at least 1"));
+    CHECK_THAT(usage_error({"--max-snapshots", "-5"}), Catch::Contains("at least 1"));
+    // The scene's own values are checked too (a solver built from a scene with a tiny \output).
+    const mdsl::SolverInfo tiny{"./s", "s", "s.mdsl", 2, 1.0, 1e-300, "out"};
+    try {
+        parse({}, tiny);
+        FAIL("no error");
+    } catch (const mdsl::UsageError& e) {
+        CHECK_THAT(std::string(e.what()), Catch::Contains("(the scene's \\output)") && Catch::Contains("1e+300"));
+    }
+}
+
 TEST_CASE("CLI usage errors say what to fix", "[cli]") {
     CHECK_THAT(usage_error({"--t-ned", "1"}), Catch::Contains("unknown option '--t-ned'") && Catch::Contains("'--t-end'"));
     CHECK_THAT(usage_error({"--evry=1"}), Catch::Contains("did you mean '--every'"));
