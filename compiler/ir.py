@@ -39,6 +39,48 @@ class ParticleSource:
 
 
 @dataclass(frozen=True)
+class FlatWallCheck:
+    """How the solver tells that a fluid particle passed through a flat wall (a `line` in 2D, a
+    box with one zero extent): its step crosses the far face of the wall's layers, `thickness`
+    (= layers * dx) beyond the surface, going away from the fluid, at a point within the surface.
+
+    The surface is the wall as written in the scene: `corner + sum_k u_k along[k]` for
+    0 <= u_k <= lengths[k] (one direction in 2D, two in 3D); `away` is its unit normal pointing
+    out of the fluid (the side the layers are on)."""
+    region: str
+    corner: Vector
+    away: Vector
+    along: Tuple[Vector, ...]
+    lengths: Tuple[float, ...]
+    thickness: float
+    origin: Origin
+
+
+@dataclass(frozen=True)
+class SolidBoxCheck:
+    """A solid wall box [lo, hi]: its particles fill a shell `thickness[d]` deep along axis d
+    (layers * the fitted spacing); a fluid particle in the hollow beneath it came through."""
+    region: str
+    lo: Vector
+    hi: Vector
+    thickness: Vector
+    origin: Origin
+
+
+@dataclass(frozen=True)
+class SolidBallCheck:
+    """A solid wall ball (circle in 2D): a fluid particle closer to the centre than
+    `inner_radius` (= radius - layers * dx) is beneath its shell."""
+    region: str
+    center: Vector
+    inner_radius: float
+    origin: Origin
+
+
+WallCheck = Union[FlatWallCheck, SolidBoxCheck, SolidBallCheck]
+
+
+@dataclass(frozen=True)
 class Term:
     """One term of the governing equations, named after the paper that defines it.
 
@@ -84,6 +126,7 @@ class Program:
     sources: Tuple[ParticleSource, ...]
     terms: Tuple[Term, ...]
     origins: Tuple[Tuple[str, Origin], ...] = ()  # where the scalar fields above came from
+    wall_checks: Tuple[WallCheck, ...] = ()  # one per wall that fluid can pass through, in scene order
     constants: Tuple[Constant, ...] = ()  # filled by passes.fold_constants
 
     # -- small queries the code generator and the tests use ---------------------------------

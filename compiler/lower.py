@@ -144,6 +144,44 @@ def _check_room(scene: Scene, wall, source: ir.ParticleSource, sink: DiagnosticS
             return
 
 
+def _lattice_count(extent: float, dx: float) -> int:
+    """Cells per axis of a solid wall box, as `wall_solid_box` in geometry.hpp counts them:
+    max(1, lround(extent/dx)) (C's lround rounds halves away from zero)."""
+    return max(1, int(math.floor(extent / dx + 0.5)))
+
+
+def _wall_check(scene: Scene, wall, source: ir.ParticleSource) -> Optional[ir.WallCheck]:
+    """The test that tells the solver a fluid particle has passed through this wall.
+
+    The numbers are the wall's surface as written in the scene and the thickness of its layers:
+    flat walls have `layers` rows, half a spacing and then a spacing apart, beyond the surface,
+    so they fill a slab layers*dx thick; solids have a shell of `layers` rows beneath their
+    surface. A solid whose shell fills it has no hollow to get into: it gets no check."""
+    g = scene.region(wall.region).geometry
+    dx, layers = scene.spacing.value, int(scene.layers.value)
+    thickness = layers * dx
+    origin = source.origin
+    args = dict(source.args)
+    if isinstance(g, Segment):
+        length = math.dist(g.a, g.b)
+        along = tuple((q - p) / length + 0.0 for p, q in zip(g.a, g.b))
+        return ir.FlatWallCheck(wall.region, g.a, args["away"], (along,), (length,), thickness, origin)
+    if source.generator == "wall_flat_box":
+        away = args["away"]
+        axes = [d for d in range(scene.dim) if away[d] == 0.0]
+        along = tuple(tuple(1.0 if e == d else 0.0 for e in range(scene.dim)) for d in axes)
+        lengths = tuple(g.hi[d] - g.lo[d] for d in axes)
+        return ir.FlatWallCheck(wall.region, g.lo, away, along, lengths, thickness, origin)
+    if isinstance(g, Ball):
+        inner = g.radius - thickness
+        return ir.SolidBallCheck(wall.region, g.center, inner, origin) if inner > 0 else None
+    counts = [_lattice_count(h - l, dx) for l, h in zip(g.lo, g.hi)]
+    if any(n <= 2 * layers for n in counts):
+        return None
+    shell = tuple(layers * (h - l) / n for l, h, n in zip(g.lo, g.hi, counts))
+    return ir.SolidBoxCheck(wall.region, g.lo, g.hi, shell, origin)
+
+
 def _fluid_source(scene: Scene) -> ir.ParticleSource:
     region = scene.region(scene.fluid.region)
     g = region.geometry
@@ -162,11 +200,15 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
     centre = _centroid(fluid_geometry)
 
     sources: List[ir.ParticleSource] = [_fluid_source(scene)]
+    wall_checks: List[ir.WallCheck] = []
     for wall in scene.walls:
         source = _wall_source(scene, wall, centre, sink)
         if source is not None:
             sources.append(source)
             _check_room(scene, wall, source, sink)
+            check = _wall_check(scene, wall, source)
+            if check is not None:
+                wall_checks.append(check)
     if sink.errors:
         return None
 
@@ -222,4 +264,5 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         sources=tuple(sources),
         terms=terms,
         origins=origins,
+        wall_checks=tuple(wall_checks),
     )

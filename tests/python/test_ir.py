@@ -75,3 +75,45 @@ def test_emit_ir_is_json_with_the_scene_values(tmp_path):
     assert [t["name"] for t in data["terms"]] == ["continuity", "density_diffusion",
                                                   "pressure_gradient", "artificial_viscosity",
                                                   "laminar_viscosity", "gravity"]
+
+
+def test_every_wall_lowers_to_its_penetration_check():
+    """Each wall becomes a test in the IR, with the wall's surface as written and the thickness
+    of its layers (layers * dx; solids: layers * the fitted spacing of their lattice)."""
+    p = program_of((SCENES / "walls_2d.mdsl").read_text())
+    checks = {c.region: c for c in p.wall_checks}
+    assert set(checks) == {"slab", "left", "ramp", "rock"}
+    dx, layers = 0.01, 3                         # walls_2d: \spacing{0.01}, ceil(2h/dx) = 3
+    slab = checks["slab"]
+    assert isinstance(slab, ir.SolidBoxCheck)
+    assert slab.lo == (-0.1, -0.1) and slab.hi == (1.1, 0.0)
+    assert slab.thickness == pytest.approx((layers * 1.2 / 120, layers * 0.1 / 10))
+    left = checks["left"]
+    assert isinstance(left, ir.FlatWallCheck)
+    assert left.corner == (0.0, 0.0) and left.away == (-1.0, 0.0)
+    assert left.along == ((0.0, 1.0),) and left.lengths == (1.0,)
+    assert left.thickness == pytest.approx(layers * dx)
+    ramp = checks["ramp"]
+    length = math.hypot(0.2, 0.5)
+    assert ramp.corner == (0.8, 0.0) and ramp.lengths == (pytest.approx(length),)
+    assert ramp.along[0] == pytest.approx((0.2 / length, 0.5 / length))
+    assert ramp.away == pytest.approx((0.5 / length, -0.2 / length))   # the dry side, +x
+    rock = checks["rock"]
+    assert isinstance(rock, ir.SolidBallCheck)
+    assert rock.center == (0.4, 0.1) and rock.inner_radius == pytest.approx(0.08 - layers * dx)
+    # In 3D, flat boxes span two in-plane axes.
+    floor = {c.region: c for c in program_of((SCENES / "column_3d.mdsl").read_text()).wall_checks}["floor"]
+    assert floor.away == (0.0, 0.0, -1.0)
+    assert floor.along == ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)) and floor.lengths == (0.6, 0.3)
+    assert "wall_checks" in json.loads(p.to_json())
+
+
+def test_walls_without_a_hollow_get_no_check():
+    """A solid whose shell fills it (a slab 2*layers cells thick, a disc thinner than its shell)
+    has nowhere for fluid to get beneath the shell: no check, and nothing counted."""
+    text = (SCENES / "walls_2d.mdsl").read_text()
+    thin = text.replace("\\constraint{y}{-0.1, 0}", "\\constraint{y}{-0.06, 0}")  # 6 cells, 3 layers
+    small = thin.replace("\\radius{0.08}", "\\radius{0.03}")
+    regions = {c.region for c in program_of(small).wall_checks}
+    assert regions == {"left", "ramp"}
+    assert {c.region for c in program_of(text.replace("\\constraint{y}{-0.1, 0}", "\\constraint{y}{-0.07, 0}")).wall_checks} >= {"slab"}
