@@ -6,6 +6,7 @@ The output is deterministic: the same scene always gives the same bytes.
 """
 from __future__ import annotations
 
+import re
 from typing import Dict, List
 
 import jinja2
@@ -14,7 +15,7 @@ from . import ir, resources
 from ._version import __version__
 
 #: The stages of a generated solver, in the order they run in a time step (one template each).
-STAGES = ("particles", "neighbours", "rates", "integrate", "output")
+STAGES = ("particles", "neighbours", "rates", "integrate", "walls", "output")
 
 _KERNELS = {
     "wendland_c2": ("WendlandC2", "mdsl/models/Kernel_Wendland1995.hpp", "Wendland (1995) C2"),
@@ -81,6 +82,42 @@ def _source_call(src: ir.ParticleSource, dim: int) -> str:
     return f"mdsl::{src.generator}{template_arg}({', '.join(args)});"
 
 
+def _identifier(name: str) -> str:
+    """A region name used as part of a C++ name or string: the checks allow only identifiers, and
+    anything else must never reach the C++ (it would be code)."""
+    if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name):
+        raise ValueError(f"region name {name!r} is not an identifier")
+    return name
+
+
+def _braced(values) -> str:
+    return "{" + ", ".join(cpp_number(v) for v in values) + "}"
+
+
+def _wall_check(check: ir.WallCheck, index: int) -> Dict[str, str]:
+    """One wall's penetration test (include/mdsl/wall_penetration.hpp) as a C++ constant, the
+    call that applies it, and a comment saying what it tests in the scene's numbers."""
+    name = f"wall_check_{_identifier(check.region)}"
+    where = _comment(check.origin)
+    if isinstance(check, ir.FlatWallCheck):
+        along = "{" + ", ".join(_braced(a) for a in check.along) + "}"
+        decl = (f"constexpr mdsl::FlatWallCrossing<dim> {name}{{{_braced(check.corner)}, {_braced(check.away)}, "
+                f"{{{along}}}, {_braced(check.lengths)}, {cpp_number(check.thickness)}}};")
+        comment = (f"wall '{check.region}', {where}: flat; passed by a step that crosses the far face of "
+                   f"its layers, {check.thickness:g} m beyond its surface, within the surface's extent")
+    elif isinstance(check, ir.SolidBoxCheck):
+        decl = (f"constexpr mdsl::SolidBoxInterior<dim> {name}{{{_braced(check.lo)}, {_braced(check.hi)}, "
+                f"{_braced(check.thickness)}}};")
+        comment = (f"wall '{check.region}', {where}: solid box; passed by a particle inside it deeper "
+                   f"than its shell ({', '.join(f'{t:g}' for t in check.thickness)} m)")
+    else:
+        decl = (f"constexpr mdsl::SolidBallInterior<dim> {name}{{{_braced(check.center)}, "
+                f"{cpp_number(check.inner_radius)}}};")
+        comment = (f"wall '{check.region}', {where}: solid ball; passed by a particle closer than "
+                   f"{check.inner_radius:g} m to its centre, beneath its shell")
+    return {"decl": decl, "comment": comment, "test": f"{name}.passed(before, now)", "index": str(index)}
+
+
 def _source_comment(src: ir.ParticleSource) -> str:
     what = "fluid" if src.role == "fluid" else "wall"
     return f"{what} region '{src.region}': {_comment(src.origin)}"
@@ -96,7 +133,9 @@ def context(program: ir.Program) -> Dict[str, object]:
                           "mdsl/models/PairApproach_Monaghan1992.hpp"]
     headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
     headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
-                "mdsl/solver_support.hpp"]
+                "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp"]
+    walls = [_identifier(s.region) for s in program.sources if s.role == "wall"]
+    axes = AXES[: program.dim]
     return {
         "name": program.name,
         "source_file": program.source_file,
@@ -117,6 +156,11 @@ def context(program: ir.Program) -> Dict[str, object]:
                           for s in program.sources if s.role == "fluid"],
         "wall_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
                          for s in program.sources if s.role == "wall"],
+        # The walls by name (for the run's report) and their penetration tests, indexed by name.
+        "wall_names": ", ".join(f'"{w}"' for w in walls),
+        "wall_checks": [_wall_check(c, walls.index(c.region)) for c in program.wall_checks],
+        "point_now": ", ".join(f"{a}[i]" for a in axes),
+        "point_before": ", ".join(f"{a}[i] - dt * v{a}[i]" for a in axes),
     }
 
 

@@ -211,7 +211,12 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  1  usage error: a bad option, or outputs that cannot be written or would overwrite each\n"
          "     other, the snapshots, the scene or the solver (all checked before the run starts);\n"
          "     or an output that failed during the run (e.g. a full disk; the reason is given)\n";
-    h += "  3  the run became unstable (e.g. non-finite values) and was stopped\n";
+    h += "  3  the run became unstable and was stopped: a fluid particle left the guard's band (finite\n"
+         "     values, density within 0.5-2 rho0), or the time step collapsed (below 1e-4 of the start's,\n"
+         "     or too small to advance t); the last snapshot written is good and stays\n";
+    h += "  4  the start state fails that guard (or gives no usable time step): a problem of the scene,\n"
+         "     found before the first step; nothing is written but --stats\n";
+    h += "A warning (exit status unchanged) says when fluid passed through all the layers of a wall.\n";
     return h;
 }
 

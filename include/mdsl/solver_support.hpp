@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <new>
+#include <stdexcept>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,17 +24,22 @@
 #include "progress.hpp"
 #include "stats.hpp"
 #include "threads.hpp"
+#include "time_step.hpp"
+#include "wall_penetration.hpp"
+#include "domain_exits.hpp"
 
 namespace mdsl {
 
 // Exit statuses of a generated solver (documented in its --help and in docs/design.md).
 constexpr int exit_ok = 0;
-constexpr int exit_io = 1;        // usage error, or an output that could not be written
+constexpr int exit_error = 1;     // a usage error, an output that could not be written, out of memory
 constexpr int exit_unstable = 3;  // the guard stopped the run (or its time step collapsed)
+constexpr int exit_start = 4;     // the start state fails the guard: a problem of the scene
 
 // What the second kick of a step found, for the time-step control and the guard.
 struct StepSummary {
     real dt_next = 0;
+    TimeStepLimits limits;  // the limits dt_next is the smallest of, for the time-step guard's message
     real max_speed = 0;
     bool unhealthy = false;  // some fluid particle failed `healthy`
 };
@@ -49,29 +56,170 @@ struct UnhealthyParticle {
     real density = 0;
     real speed = 0;
     std::array<real, 3> position{};
+    std::string what;  // what is wrong with it, e.g. "has density 2000.2 kg/m^3 (2 rho0, allowed 0.5-2)"
 };
 
 // The unhealthy fluid particle with the lowest id (a serial scan: it runs once, when a run fails).
+// It tests what the generated guard tests (density, velocity and acceleration) and the position
+// too, so that it finds the particle the guard stopped for, whatever made it unhealthy.
 template <int Dim>
 UnhealthyParticle find_unhealthy(const Particles<Dim>& ps, real rho0) {
     UnhealthyParticle worst;
     bool found = false;
     for (std::size_t i = 0; i < ps.size(); ++i) {
         if (ps.kind[i] != static_cast<std::uint8_t>(Kind::fluid)) continue;
-        real speed2 = 0, check = 0;
+        real speed2 = 0, acc2 = 0, where = 0;
         for (int d = 0; d < Dim; ++d) {
             speed2 += ps.vel[d][i] * ps.vel[d][i];
-            check += ps.pos[d][i];
+            acc2 += i < ps.acc[d].size() ? ps.acc[d][i] * ps.acc[d][i] : real(0);
+            where += ps.pos[d][i];
         }
-        if (healthy(ps.rho[i] / rho0, speed2 + check)) continue;
+        if (healthy(ps.rho[i] / rho0, speed2 + acc2 + where)) continue;
         if (found && ps.id[i] >= worst.id) continue;
         found = true;
         worst.id = ps.id[i];
         worst.density = ps.rho[i];
         worst.speed = std::sqrt(speed2);
+        worst.position = {};
         for (int d = 0; d < Dim; ++d) worst.position[d] = ps.pos[d][i];
+        char buf[160];
+        if (!std::isfinite(where))
+            worst.what = "has a non-finite position";
+        else if (!std::isfinite(ps.rho[i]))
+            worst.what = "has a non-finite density";
+        else if (!healthy(ps.rho[i] / rho0, 0)) {
+            std::snprintf(buf, sizeof buf, "has density %.6g kg/m^3 (%.3g rho0, allowed 0.5-2)",
+                          static_cast<double>(ps.rho[i]), static_cast<double>(ps.rho[i] / rho0));
+            worst.what = buf;
+        } else if (!std::isfinite(speed2))
+            worst.what = "has a non-finite velocity";
+        else
+            worst.what = "has a non-finite acceleration";
+        std::snprintf(buf, sizeof buf, " and speed %.4g m/s", static_cast<double>(worst.speed));
+        if (std::isfinite(speed2)) worst.what += buf;
     }
     return worst;
+}
+
+// The first wall particle (lowest id) whose density is not finite, or nullopt. Walls are outside
+// the guard during the run (the fluid next to them fails first), but a start must be finite
+// everywhere before it may be called good.
+template <int Dim>
+std::optional<UnhealthyParticle> find_non_finite_wall(const Particles<Dim>& ps) {
+    std::optional<UnhealthyParticle> worst;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] == static_cast<std::uint8_t>(Kind::fluid) || std::isfinite(ps.rho[i])) continue;
+        if (worst && ps.id[i] >= worst->id) continue;
+        worst = UnhealthyParticle{};
+        worst->id = ps.id[i];
+        worst->density = ps.rho[i];
+        for (int d = 0; d < Dim; ++d) worst->position[d] = ps.pos[d][i];
+        worst->what = "has a non-finite density";
+    }
+    return worst;
+}
+
+// Which particle sets the time-step limit `which`, in words, for the time-step guard's message
+// (a serial scan: it runs once, when a run fails).
+template <int Dim>
+std::string describe_dt_limiter(const Particles<Dim>& ps, TimeStepLimits::Which which) {
+    if (which == TimeStepLimits::Which::viscous)
+        return "it is a constant of the scene (\\viscosity, \\density and \\smoothing)";
+    std::size_t best = ps.size();
+    real best_value = -1;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+        if (ps.kind[i] != static_cast<std::uint8_t>(Kind::fluid)) continue;
+        real v = 0;
+        if (which == TimeStepLimits::Which::force) {
+            for (int d = 0; d < Dim; ++d) v += ps.acc[d][i] * ps.acc[d][i];
+            v = std::sqrt(v);
+        } else {
+            v = ps.sound[i] + ps.approach[i];
+        }
+        if (std::isnan(v)) v = std::numeric_limits<real>::infinity();
+        if (v > best_value) best_value = v, best = i;
+    }
+    if (best == ps.size()) return "no fluid particle is left";
+    std::array<double, 3> p{};
+    for (int d = 0; d < Dim; ++d) p[std::size_t(d)] = static_cast<double>(ps.pos[d][best]);
+    char buf[200];
+    if (which == TimeStepLimits::Which::force)
+        std::snprintf(buf, sizeof buf, "at fluid particle %u at (%g, %g, %g), |a| = %.4g m/s^2", ps.id[best], p[0], p[1],
+                      p[2], static_cast<double>(best_value));
+    else
+        std::snprintf(buf, sizeof buf, "at fluid particle %u at (%g, %g, %g), c + max |mu_ij| = %.4g m/s", ps.id[best],
+                      p[0], p[1], p[2], static_cast<double>(best_value));
+    return buf;
+}
+
+// A problem of the start state, found before the first step (RunRecord::fail_start).
+struct StartProblem {
+    std::string what;  // what is wrong, naming the particle
+    std::string help;  // what to change in the scene
+};
+
+// The checks of the start state, before the first step: the fluid must pass the guard, every
+// particle must be finite, and the time-step control must give a usable step. A start that fails
+// is the scene's problem, not the run's: it is never written as a snapshot nor called good.
+template <int Dim>
+std::optional<StartProblem> check_start(const Particles<Dim>& ps, real rho0, real c0, const StepSummary& s,
+                                        const DomainExits& exits) {
+    const std::string overflow_help =
+        "a number of the scene under- or overflows in the solver (e.g. a \\density so small that the particle "
+        "mass rho0 dx^d is 0, or so large that the pressure overflows); check the scene's values";
+    char buf[512];
+    if (exits.non_finite().found) {
+        std::snprintf(buf, sizeof buf, "fluid particle %u has a non-finite position", exits.non_finite().id);
+        return StartProblem{buf, overflow_help};
+    }
+    if (s.unhealthy) {
+        const UnhealthyParticle p = find_unhealthy(ps, rho0);
+        std::snprintf(buf, sizeof buf, "fluid particle %u at (%g, %g, %g) ", p.id, static_cast<double>(p.position[0]),
+                      static_cast<double>(p.position[1]), static_cast<double>(p.position[2]));
+        const double ratio = static_cast<double>(p.density / rho0);
+        if (std::isfinite(ratio) && ratio > 2) {
+            char help[512];
+            std::snprintf(help, sizeof help,
+                          "the hydrostatic start compresses the water at the bottom of the column to %.3g rho0, "
+                          "beyond the 2 rho0 the guard allows: c0 = %g m/s is too small for its depth; give a "
+                          "larger \\soundspeed (leaving it out gives 10 sqrt(2 g H), which keeps the density "
+                          "within about 1%% of rho0)",
+                          ratio, static_cast<double>(c0));
+            return StartProblem{buf + p.what, help};
+        }
+        return StartProblem{buf + p.what, overflow_help};
+    }
+    if (const auto w = find_non_finite_wall(ps)) {
+        std::snprintf(buf, sizeof buf, "wall particle %u at (%g, %g, %g) ", w->id, static_cast<double>(w->position[0]),
+                      static_cast<double>(w->position[1]), static_cast<double>(w->position[2]));
+        return StartProblem{buf + w->what, overflow_help};
+    }
+    if (const auto why = TimeStepGuard::start_problem(static_cast<double>(s.dt_next))) {
+        const TimeStepLimits::Which which = s.limits.smallest();
+        std::snprintf(buf, sizeof buf, "; %s is %.4g s, ", TimeStepLimits::describe(which),
+                      static_cast<double>(s.limits.value(which)));
+        return StartProblem{*why + buf + describe_dt_limiter(ps, which), overflow_help};
+    }
+    return std::nullopt;
+}
+
+// The scene's domain corners as three coordinates (z = 0 in 2D), for SceneFacts.
+template <std::size_t D>
+std::array<real, 3> padded3(const std::array<real, D>& a) {
+    std::array<real, 3> out{};
+    for (std::size_t d = 0; d < D && d < 3; ++d) out[d] = a[d];
+    return out;
+}
+
+// A scene too large for the machine: say so in words, not "std::bad_alloc" (exit 1). `detail` is
+// the library's own text where it says more than that (a length_error names the container).
+inline void report_out_of_memory(const SolverInfo& info, const char* doing, const std::string& detail = "") {
+    std::fprintf(stderr,
+                 "%s: error: out of memory while %s%s%s%s: scene '%s' needs more memory than this machine can give it\n"
+                 "  help: fewer particles (a larger \\spacing or smaller regions) or fewer neighbour cells (a smaller "
+                 "\\domain) need less; mdslc reports both counts when it compiles the scene\n",
+                 info.program.c_str(), doing, detail.empty() ? "" : " (", detail.c_str(), detail.empty() ? "" : ")",
+                 info.scene_name.c_str());
 }
 
 // When to write output: every `every` seconds of simulated time and at the end. Steps are clipped
@@ -141,13 +289,29 @@ private:
     std::size_t count_ = 0;
 };
 
+// What the generated solver tells its run record about the scene.
+struct SceneFacts {
+    real mass = 0;                         // of one particle
+    std::array<real, 3> domain_lo{}, domain_hi{};
+    std::vector<std::string> walls;        // the wall regions, in scene order
+    std::size_t n_particles = 0;           // at the start; particle ids are 0 .. n_particles - 1
+};
+
 // Counts, timings and extremes of one run; writes the stats JSON and the closing summary.
 class RunRecord {
 public:
-    RunRecord(const SolverInfo& info, const RunOptions& options, real mass)
-        : info_(info), options_(options), mass_(mass) {}
+    RunRecord(const SolverInfo& info, const RunOptions& options, SceneFacts facts)
+        : walls(facts.walls, facts.n_particles),
+          exits(info.dim, facts.domain_lo, facts.domain_hi, &walls),
+          info_(info),
+          options_(options),
+          mass_(facts.mass) {}
+    RunRecord(const RunRecord&) = delete;  // exits points at walls
+    RunRecord& operator=(const RunRecord&) = delete;
 
-    std::size_t removed = 0;
+    std::size_t removed = 0;  // particles dropped outside the domain (exits says where)
+    WallPenetrations walls;   // fluid particles that passed through a wall
+    DomainExits exits;        // where the removed ones left
 
     void count_initial(const std::vector<std::uint8_t>& kind) {
         n_fluid_ = static_cast<std::size_t>(
@@ -156,10 +320,11 @@ public:
     }
 
     // Called once the particles and the first rates exist: prints the banner, starts the clock.
-    void start(real c0, real rho0, std::size_t n_cells, int threads, real h, real dx) {
+    void start(real c0, real rho0, std::size_t n_cells, const ThreadChoice& threads, real h, real dx) {
         c0_ = c0;
         rho0_ = rho0;
-        threads_ = threads;
+        threads_ = threads.used;
+        threads_requested_ = threads.requested;
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: %dD weakly-compressible SPH from %s\n"
@@ -167,7 +332,7 @@ public:
                          "  run: t_end = %g s, output every %g s, %d thread%s%s%s\n",
                          info_.scene_name.c_str(), info_.dim, info_.scene_file.c_str(), n_fluid_, n_boundary_,
                          static_cast<double>(h), static_cast<double>(dx), static_cast<double>(c0), n_cells,
-                         options_.t_end, options_.every, threads, threads == 1 ? "" : "s",
+                         options_.t_end, options_.every, threads_, threads_ == 1 ? "" : "s",
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
             if (removed > 0)
@@ -192,33 +357,69 @@ public:
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: finished t = %g s in %llu steps, %.2f s wall, %.3g particle-steps/s\n"
-                         "  dt %.3g .. %.3g s, max speed %.3g m/s, %zu particles left the domain\n",
+                         "  dt %.3g .. %.3g s, max speed %.3g m/s\n",
                          info_.scene_name.c_str(), t, static_cast<unsigned long long>(steps), wall,
-                         rate(wall), dt_min_ == inf() ? 0.0 : dt_min_, dt_max_, max_speed_, removed);
+                         rate(wall), dt_min_ == inf() ? 0.0 : dt_min_, dt_max_, max_speed_);
+            print_losses();
             print_outputs(out);
         }
+        print_penetration_warning();
         return conclude(stats, exit_ok);
     }
 
+    // The guard stopped the run after step `step` (exit 3).
     int fail_unstable(std::uint64_t step, double t, const UnhealthyParticle& p, Outputs& out) {
-        char message[512];
-        std::snprintf(message, sizeof message,
-                      "the run became unstable at step %llu, t = %.6g s: fluid particle %u at (%g, %g, %g) has "
-                      "density %.6g kg/m^3 (%.3g rho0, allowed 0.5-2) and speed %.4g m/s",
-                      static_cast<unsigned long long>(step), t, p.id, static_cast<double>(p.position[0]),
-                      static_cast<double>(p.position[1]), static_cast<double>(p.position[2]),
-                      static_cast<double>(p.density), static_cast<double>(p.density / rho0_),
-                      static_cast<double>(p.speed));
-        std::fprintf(stderr, "%s: error: %s\n", info_.scene_name.c_str(), message);
-        if (out.count() > 0 && !out.last_snapshot().empty())
-            std::fprintf(stderr, "  the last good snapshot is %s (t = %g s)\n", out.last_snapshot().c_str(),
-                         out.last_time());
-        std::fprintf(stderr, "  help: a smaller \\parameter{cfl}, a larger \\soundspeed or more artificial "
-                             "viscosity (\\parameter{alpha}) usually helps\n");
-        const double wall = elapsed();
-        JsonObject stats = common(t, step, wall, n_fluid_ - removed, "unstable", out);
-        stats.add("message", std::string(message));
-        return conclude(stats, exit_unstable);
+        char where[160];
+        std::snprintf(where, sizeof where, "fluid particle %u at (%g, %g, %g) ", p.id, static_cast<double>(p.position[0]),
+                      static_cast<double>(p.position[1]), static_cast<double>(p.position[2]));
+        return stop_unstable(step, t, where + p.what,
+                             "a smaller \\parameter{cfl}, a larger \\soundspeed or more artificial viscosity "
+                             "(\\parameter{alpha}) usually helps",
+                             out);
+    }
+
+    // A fluid particle's position became non-finite during the step (it was sorted out of the
+    // domain, but it did not leave: the run broke). Exit 3, like the guard.
+    int fail_non_finite(std::uint64_t step, double t, Outputs& out) {
+        const DomainExits::NonFinite& p = exits.non_finite();
+        char what[200];
+        std::snprintf(what, sizeof what, "fluid particle %u has a non-finite position (density %.6g kg/m^3, speed %.4g m/s)%s",
+                      p.id, static_cast<double>(p.density), static_cast<double>(p.speed),
+                      p.count > 1 ? ", and so do others" : "");
+        return stop_unstable(step, t, what,
+                             "a smaller \\parameter{cfl}, a larger \\soundspeed or more artificial viscosity "
+                             "(\\parameter{alpha}) usually helps",
+                             out);
+    }
+
+    // The time step cannot go on (TimeStepGuard): the step `step` from t is not taken. Exit 3.
+    int fail_time_step(std::uint64_t step, double t, const std::string& problem, const StepSummary& s,
+                       const std::string& limiter, Outputs& out) {
+        const TimeStepLimits::Which which = s.limits.smallest();
+        char limit[160];
+        std::snprintf(limit, sizeof limit, "; %s is %.4g s, ", TimeStepLimits::describe(which),
+                      static_cast<double>(s.limits.value(which)));
+        return stop_unstable(step, t, problem + limit + limiter,
+                             "a collapsing step means particles pressed together far beyond what the speed of sound "
+                             "can resist: a larger \\soundspeed, a smaller \\parameter{cfl} or more artificial "
+                             "viscosity (\\parameter{alpha}) usually helps; a step of 0 or NaN means a number of the "
+                             "scene under- or overflows",
+                             out);
+    }
+
+    // The start state fails the guard (or gives no usable time step): a problem of the scene,
+    // found before the first step; nothing is written but the stats (exit 4).
+    int fail_start(const StartProblem& problem) {
+        const std::string message = "the start state fails the guard: " + problem.what;
+        std::fprintf(stderr,
+                     "%s: error: %s\n"
+                     "  this is a problem of the scene, not of the run: no step was taken and no snapshot written\n"
+                     "  help: %s\n",
+                     info_.scene_name.c_str(), message.c_str(), problem.help.c_str());
+        Outputs none(info_, no_outputs());
+        JsonObject stats = common(0, 0, elapsed(), n_fluid_ - removed, "start_failed", none);
+        stats.add("message", message);
+        return conclude(stats, exit_start);
     }
 
     // Writes one snapshot to every output; false (with the reason kept for fail_output) when a
@@ -241,10 +442,39 @@ public:
         std::fprintf(stderr, "\n");
         JsonObject stats = common(t, step, elapsed(), n_fluid_ - removed, "output_error", out);
         stats.add("message", output_error_);
-        return conclude(stats, exit_io);
+        return conclude(stats, exit_error);
     }
 
 private:
+    RunOptions no_outputs() const {
+        RunOptions o = options_;
+        o.out_dir.clear();
+        o.csv_path.clear();
+        return o;
+    }
+
+    int stop_unstable(std::uint64_t step, double t, const std::string& what, const char* help, Outputs& out) {
+        char head[128];
+        std::snprintf(head, sizeof head, "the run became unstable at step %llu, t = %.6g s: ",
+                      static_cast<unsigned long long>(step), t);
+        const std::string message = head + what;
+        std::fprintf(stderr, "%s: error: %s\n", info_.scene_name.c_str(), message.c_str());
+        // Every output was written after its step passed the guard, and the start passed it too
+        // (fail_start), so the last one written is good.
+        if (out.count() > 0 && !out.last_snapshot().empty())
+            std::fprintf(stderr, "  the last good snapshot is %s (t = %g s)\n", out.last_snapshot().c_str(),
+                         out.last_time());
+        else if (out.count() > 0 && !out.csv().empty())
+            std::fprintf(stderr, "  the CSV file %s holds the good states up to t = %g s\n", out.csv().c_str(),
+                         out.last_time());
+        std::fprintf(stderr, "  help: %s\n", help);
+        if (!options_.quiet) print_losses();
+        print_penetration_warning();
+        JsonObject stats = common(t, step, elapsed(), n_fluid_ - removed, "unstable", out);
+        stats.add("message", message);
+        return conclude(stats, exit_unstable);
+    }
+
     // Writes the statistics (when asked for) and returns the exit status. A failed write makes an
     // otherwise good run an I/O error (1), but never hides a more important status: an unstable
     // run still exits 3, and the message says both.
@@ -258,8 +488,8 @@ private:
             std::fprintf(stderr, "%s: error: %s\n", info_.scene_name.c_str(), e.what());
             if (status == exit_ok) {
                 std::fprintf(stderr, "  the run itself finished; only its statistics are lost (exit status %d)\n",
-                             exit_io);
-                return exit_io;
+                             exit_error);
+                return exit_error;
             }
             std::fprintf(stderr, "  the statistics are lost; the exit status stays %d (%s)\n", status,
                          status_text(status));
@@ -270,10 +500,62 @@ private:
     static const char* status_text(int status) {
         switch (status) {
             case exit_ok: return "the run finished";
-            case exit_io: return "an output could not be written";
+            case exit_error: return "an output could not be written";
             case exit_unstable: return "the run became unstable";
+            case exit_start: return "the start state fails the guard";
             default: return "see --help";
         }
+    }
+
+    double percent_of_fluid(std::size_t n) const {
+        return n_fluid_ > 0 ? 100.0 * static_cast<double>(n) / static_cast<double>(n_fluid_) : 0.0;
+    }
+
+    // Where the fluid that left the domain went out, and whether it had passed through a wall.
+    void print_losses() const {
+        const std::size_t left = exits.fluid();
+        if (left == 0) {
+            std::fprintf(stderr, "  no fluid particle left the domain\n");
+            return;
+        }
+        std::fprintf(stderr, "  %zu fluid particle%s (%.3g%% of the fluid mass) left the domain:\n", left,
+                     left == 1 ? "" : "s", percent_of_fluid(left));
+        for (int face = 0; face < 2 * exits.dim(); ++face) {
+            const DomainExits::Face& f = exits.faces()[std::size_t(face)];
+            if (f.fluid == 0) continue;
+            std::string how;
+            if (f.after_wall == 0)
+                how = "none of them through a wall: the walls leave the domain open there (open ends, no lid), and "
+                      "water that gets there is lost";
+            else if (f.after_wall == f.fluid)
+                how = "all of them after passing through a wall (see the warning)";
+            else
+                how = std::to_string(f.after_wall) + " of them after passing through a wall (see the warning), the "
+                      "others where the walls leave the domain open";
+            std::fprintf(stderr, "    %zu (%.3g%%) through %s from t = %g s on; %s\n", f.fluid, percent_of_fluid(f.fluid),
+                         exits.face_text(face).c_str(), f.first_time, how.c_str());
+        }
+    }
+
+    // Fluid that passed through walls: a warning even with --quiet, as the run's physics is wrong.
+    void print_penetration_warning() const {
+        if (walls.total() == 0) return;
+        const std::size_t n = walls.total();
+        std::fprintf(stderr, "%s: warning: %zu fluid particle%s (%.3g%% of the fluid) passed through a wall, all its layers:",
+                     info_.scene_name.c_str(), n, n == 1 ? "" : "s", percent_of_fluid(n));
+        const char* sep = " ";
+        for (std::size_t w = 0; w < walls.names().size(); ++w) {
+            if (walls.per_wall()[w] == 0) continue;
+            std::fprintf(stderr, "%s%zu through '%s'", sep, walls.per_wall()[w], walls.names()[w].c_str());
+            sep = ", ";
+        }
+        const WallPenetrations::First& first = walls.first();
+        std::fprintf(stderr,
+                     "\n  the first was fluid particle %u, through '%s' in step %llu (t = %g s)\n"
+                     "  help: a larger \\soundspeed, a smaller \\parameter{cfl} or more wall layers "
+                     "(\\parameter{layers}) keep the fluid out of the walls\n",
+                     first.id, walls.names()[std::size_t(first.wall)].c_str(),
+                     static_cast<unsigned long long>(first.step), first.time);
     }
 
     static double inf() { return std::numeric_limits<double>::infinity(); }
@@ -298,12 +580,41 @@ private:
         j.add("mass_initial", static_cast<double>(mass_) * static_cast<double>(n_fluid_));
         j.add("mass_final", static_cast<double>(mass_) * static_cast<double>(n_fluid_now));
         j.add("mass_removed", static_cast<double>(mass_) * static_cast<double>(removed));
+        // Where the removed fluid left: one entry per face of the domain box, always all of them.
+        JsonObject left;
+        for (int face = 0; face < 2 * exits.dim(); ++face) {
+            const DomainExits::Face& f = exits.faces()[std::size_t(face)];
+            JsonObject e;
+            e.add("bound", exits.bound(face));
+            e.add("count", static_cast<std::uint64_t>(f.fluid));
+            e.add("mass", static_cast<double>(mass_) * static_cast<double>(f.fluid));
+            e.add("mass_fraction", percent_of_fluid(f.fluid) / 100.0);
+            e.add("first_t", f.first_time);  // null when none left there
+            e.add("after_wall_penetration", static_cast<std::uint64_t>(f.after_wall));
+            left.add(DomainExits::face_key(face), e);
+        }
+        j.add("left_domain", left);
+        // Fluid particles that passed through all the layers of a wall, each counted once.
+        j.add("wall_penetrations", static_cast<std::uint64_t>(walls.total()));
+        JsonObject by_wall;
+        for (std::size_t w = 0; w < walls.names().size(); ++w)
+            by_wall.add(walls.names()[w], static_cast<std::uint64_t>(walls.per_wall()[w]));
+        j.add("wall_penetrations_by_wall", by_wall);
+        if (walls.first().found) {
+            JsonObject first;
+            first.add("id", static_cast<std::uint64_t>(walls.first().id));
+            first.add("wall", walls.names()[std::size_t(walls.first().wall)]);
+            first.add("step", static_cast<std::uint64_t>(walls.first().step));
+            first.add("t", walls.first().time);
+            j.add("first_wall_penetration", first);
+        }
         j.add("max_speed", max_speed_);
         j.add("dt_min", dt_min_ == inf() ? 0.0 : dt_min_);
         j.add("dt_max", dt_max_);
         j.add("c0", static_cast<double>(c0_));
         j.add("rho0", static_cast<double>(rho0_));
         j.add("threads", static_cast<std::int64_t>(threads_));
+        j.add("threads_requested", static_cast<std::int64_t>(threads_requested_));
         j.add("outputs", static_cast<std::uint64_t>(out.count()));
         j.add("xdmf", out.xdmf());
         j.add("csv", out.csv());
@@ -323,7 +634,7 @@ private:
     std::string output_error_;
     real mass_;
     real c0_ = 0, rho0_ = 0;
-    int threads_ = 1;
+    int threads_ = 1, threads_requested_ = 1;
     std::size_t n_fluid_ = 0, n_boundary_ = 0;
     double particle_steps_ = 0, dt_min_ = inf(), dt_max_ = 0, max_speed_ = 0;
     std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();

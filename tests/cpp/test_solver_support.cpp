@@ -41,7 +41,9 @@ TEST_CASE("healthy: finite values with density within [0.5, 2] rho0", "[support]
     CHECK_FALSE(mdsl::healthy(real(1), std::numeric_limits<real>::infinity()));
 }
 
-TEST_CASE("Particles: reorder follows the grid and drops those outside; the guard finds the culprit",
+// (No ';' in a test name: catch_discover_tests splits names there, and ctest then runs two halves
+// that match no test and pass. tests/python/test_cpp_tests.py checks every name.)
+TEST_CASE("Particles: reorder follows the grid and drops those outside, and the guard finds the culprit",
           "[support]") {
     mdsl::Particles<2> ps;
     ps.add(mdsl::Vec<2>(0.9, 0.1), mdsl::Kind::fluid, real(1000));   // id 0
@@ -60,10 +62,24 @@ TEST_CASE("Particles: reorder follows the grid and drops those outside; the guar
     ps.rho[1] = real(2500);  // id 0 now over-compressed
     ps.rho[0] = std::numeric_limits<real>::quiet_NaN();  // id 1 broken too: the lowest id wins
     const auto bad = mdsl::find_unhealthy(ps, real(1000));
-    CHECK(bad.id == 1);
-    ps.rho[0] = real(1000);
+    CHECK(bad.id == 0);
+    CHECK(bad.density == real(2500));
+    CHECK(bad.position[0] == Approx(0.9));
+    CHECK_THAT(bad.what, Catch::Contains("density 2500 kg/m^3 (2.5 rho0, allowed 0.5-2)"));
+    ps.rho[1] = real(1000);
     const auto only = mdsl::find_unhealthy(ps, real(1000));
-    CHECK(only.id == 0);
-    CHECK(only.density == real(2500));
-    CHECK(only.position[0] == Approx(0.9));
+    CHECK(only.id == 1);
+    CHECK_THAT(only.what, Catch::Contains("non-finite density"));
+
+    // The generated guard also fails a particle whose acceleration is not finite: the search for
+    // the culprit must find it too, or the message names particle 0 at the origin.
+    ps.rho[0] = real(1000);
+    ps.acc[1][2] = std::numeric_limits<real>::infinity();  // a wall: not the guard's business
+    ps.acc[0][1] = std::numeric_limits<real>::quiet_NaN();  // id 0
+    const auto accelerated = mdsl::find_unhealthy(ps, real(1000));
+    CHECK(accelerated.id == 0);
+    CHECK_THAT(accelerated.what, Catch::Contains("non-finite acceleration"));
+    ps.acc[0][1] = 0;
+    ps.vel[0][0] = std::numeric_limits<real>::infinity();  // id 1
+    CHECK_THAT(mdsl::find_unhealthy(ps, real(1000)).what, Catch::Contains("non-finite velocity"));
 }

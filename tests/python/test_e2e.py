@@ -6,7 +6,9 @@ Tolerances are stated next to each check with the reason for them. These tests b
 from __future__ import annotations
 
 import csv
+import json
 import math
+import re
 from pathlib import Path
 
 import h5py
@@ -103,12 +105,30 @@ def test_seed_snapshots_readable(seed_run):
 
 def test_seed_water_falls_off_the_open_floor(build_solver, tmp_path):
     """The seed's floor is open at its left end, under the column: water that runs off it leaves
-    the domain, is removed and counted, and the mass balance still closes."""
+    the domain, is removed and counted, and the mass balance still closes. The summary and the
+    stats say where it left (the domain's -x side, past the floor's open end) and that none of it
+    went through a wall; "N particles left the domain" alone did not say why water was lost."""
     solver = build_solver(EXAMPLES / "seed_dam_break.mdsl")
-    _, stats = solver.run_with_stats(tmp_path, "--t-end", "0.4", "--every", "0.4", "--out", "")
+    result = solver.run("--t-end", "0.4", "--every", "0.4", "--out", "", "--stats", "stats.json",
+                        cwd=tmp_path)
+    stats = json.loads((tmp_path / "stats.json").read_text())
     assert stats["status"] == "ok"
     assert stats["n_removed"] > 0
     assert stats["mass_final"] + stats["mass_removed"] == pytest.approx(stats["mass_initial"], rel=1e-12)
+    left = stats["left_domain"]
+    assert set(left) == {"x_min", "x_max", "y_min", "y_max"}
+    assert sum(f["count"] for f in left.values()) == stats["n_removed"]
+    assert sum(f["mass"] for f in left.values()) == pytest.approx(stats["mass_removed"], rel=1e-12)
+    # The floor runs from x = 0 to 2 under a column at 0..0.5: water leaves past its left end.
+    x_min = left["x_min"]
+    assert x_min["count"] == stats["n_removed"] and x_min["bound"] == pytest.approx(-(2 * 0.02 + 3 * 0.02 / 1.3))
+    assert x_min["mass_fraction"] == pytest.approx(stats["n_removed"] / stats["n_fluid"])
+    assert 0 < x_min["first_t"] < 0.4 and x_min["after_wall_penetration"] == 0
+    assert stats["wall_penetrations"] == 0
+    err = result.stderr
+    assert f"{stats['n_removed']} fluid particles" in err and "of the fluid mass) left the domain" in err
+    assert re.search(r"through x < -0\.086\d* m \(the domain's -x side\)", err)
+    assert "none of them through a wall" in err
 
 
 # --- a column at rest --------------------------------------------------------------------------
@@ -169,6 +189,9 @@ def test_3d_column_collapses(build_solver, tmp_path):
     assert end["x"].max() > start["x"].max() + 0.02   # spreads along x ...
     assert end["y"].max() > start["y"].max() + 0.02   # ... and y
     assert end["z"].min() > -0.01                      # and the floor holds it
+    assert stats["wall_penetrations"] == 0
+    assert set(stats["wall_penetrations_by_wall"]) == {"floor", "west", "east", "south", "north"}
+    assert sum(stats["left_domain"][face]["count"] for face in stats["left_domain"]) == stats["n_removed"]
     with h5py.File(sorted((tmp_path / "out").glob("*.h5"))[-1]) as h:
         assert np.any(h["position"][:, 2] != 0)
 
@@ -182,7 +205,6 @@ def test_unstable_run_stops_with_a_message_and_keeps_output(build_solver, tmp_pa
     err = result.stderr
     assert "unstable at step" in err and "t = " in err and "fluid particle" in err
     assert "last good snapshot" in err
-    import json
     stats = json.loads(stats_file.read_text())
     assert stats["status"] == "unstable" and "message" in stats
     files = sorted((tmp_path / "out").glob("unstable_*.h5"))
@@ -240,6 +262,9 @@ def test_walls_of_every_kind_hold_the_water(build_solver, tmp_path):
     for name, mask in (("slab", in_slab), ("rock", in_rock), ("left", behind_left),
                        ("ramp", behind_ramp)):
         assert not mask.any(), f"{mask.sum()} fluid particle rows inside wall '{name}'"
+    # The solver's own count of fluid that passed through a wall agrees, for every wall.
+    assert stats["wall_penetrations"] == 0
+    assert stats["wall_penetrations_by_wall"] == {"slab": 0, "left": 0, "ramp": 0, "rock": 0}
     # The water did reach every wall: the floor under the column and the ramp.
     end = at_time(data, 0.5)
     assert end["x"].max() > 0.8
