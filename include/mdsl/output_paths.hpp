@@ -83,6 +83,34 @@ inline bool strictly_inside(const fs::path& inner, const fs::path& outer) {
 
 inline std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
+// Is `name` (a file name in the --out folder) one the snapshot writer makes for scene
+// `basename`, or its temporary ".tmp" name? <scene>.xdmf, <scene>_NNNNN.h5, <scene>_NNNNN.xmf and
+// <scene>_NNNNN-MMMMM.xmf (NNNNN: five or more digits). The same shapes as the writer's own list
+// of its files (which it clears at the start of a run), so a file refused here is exactly one the
+// snapshots would overwrite or remove.
+inline bool snapshot_writer_owns(const std::string& basename, std::string name) {
+    const std::string tmp = ".tmp";
+    if (name.size() > tmp.size() && name.compare(name.size() - tmp.size(), tmp.size(), tmp) == 0)
+        name.resize(name.size() - tmp.size());
+    if (name == basename + ".xdmf") return true;
+    if (name.rfind(basename + "_", 0) != 0) return false;
+    std::string rest = name.substr(basename.size() + 1);
+    std::string ext;
+    if (rest.size() > 3 && rest.compare(rest.size() - 3, 3, ".h5") == 0) ext = ".h5";
+    if (rest.size() > 4 && rest.compare(rest.size() - 4, 4, ".xmf") == 0) ext = ".xmf";
+    if (ext.empty()) return false;
+    rest.resize(rest.size() - ext.size());
+    const auto number = [](const std::string& t) {
+        if (t.size() < 5) return false;
+        for (const char c : t)
+            if (c < '0' || c > '9') return false;
+        return true;
+    };
+    const std::size_t dash = rest.find('-');
+    if (dash == std::string::npos) return number(rest);
+    return ext == ".xmf" && number(rest.substr(0, dash)) && number(rest.substr(dash + 1));
+}
+
 // One output of the run, as the user named it.
 struct OutputFile {
     std::string option;  // "--csv" or "--stats"
@@ -162,20 +190,17 @@ inline void check_output_paths(const RunOptions& o, const std::string& scene_nam
         files.push_back({option, path, detail::resolved(path), detail::identity_of(path)});
     }
 
-    // The snapshot writer owns every name in DIR that starts with "<scene>_" or "<scene>." (the
-    // snapshots <scene>_NNNNN.h5, the index <scene>.xdmf, their .tmp files, and any it adds).
+    // The snapshot writer's files in DIR (snapshot_writer_owns), by name and, for those that
+    // exist already, by inode.
     const auto owned_by_snapshots = [&](const fs::path& file) {
-        if (!out_dir) return false;
-        const std::string leaf = file.filename().string();
-        const bool reserved = leaf.rfind(scene_name + "_", 0) == 0 || leaf.rfind(scene_name + ".", 0) == 0;
-        return reserved && detail::resolved(file.parent_path().empty() ? "." : file.parent_path()) == *out_dir;
+        if (!out_dir || !detail::snapshot_writer_owns(scene_name, file.filename().string())) return false;
+        return detail::resolved(file.parent_path().empty() ? "." : file.parent_path()) == *out_dir;
     };
-    std::vector<std::pair<fs::path, detail::FileIdentity>> snapshot_files;  // existing ones, for their inodes
+    std::vector<std::pair<fs::path, detail::FileIdentity>> snapshot_files;
     if (out_id) {
         std::error_code ec;
         for (fs::directory_iterator it(o.out_dir, ec), end; !ec && it != end; it.increment(ec)) {
-            const std::string leaf = it->path().filename().string();
-            if (leaf.rfind(scene_name + "_", 0) != 0 && leaf.rfind(scene_name + ".", 0) != 0) continue;
+            if (!detail::snapshot_writer_owns(scene_name, it->path().filename().string())) continue;
             if (const auto id = detail::identity_of(it->path())) snapshot_files.emplace_back(it->path(), *id);
         }
     }
@@ -200,8 +225,8 @@ inline void check_output_paths(const RunOptions& o, const std::string& scene_nam
             for (const auto& [path, id] : snapshot_files) collides = collides || detail::same_identity(f.id, id);
             if (collides)
                 throw UsageError(f.named() + " is one of the snapshot files: --out " + quoted(o.out_dir) + " writes " +
-                                 snapshot_names + ", and every name there starting with '" + scene_name + "_' or '" +
-                                 scene_name + ".' is theirs; choose another name or folder");
+                                 snapshot_names + " (and their .tmp files) and removes those an earlier run "
+                                 "left; choose another name or folder");
         }
         if (!scene_file.empty() && detail::same_identity(f.id, detail::identity_of(scene_file)))
             throw UsageError(f.named() + " is the scene file this solver was generated from (" + scene_file +

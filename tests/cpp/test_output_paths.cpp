@@ -60,7 +60,8 @@ TEST_CASE("check_output_paths accepts distinct outputs and touches nothing", "[o
     const auto before = listing(tmp.path());
     CHECK(refusal(options("out", "run.csv", "stats.json")) == "");
     CHECK(refusal(options("out", "out/run.csv", "out/stats.json")) == "");  // --out creates the folder first
-    CHECK(refusal(options("res", "res/dam_break-notes.csv", "old.csv")) == "");  // not a snapshot name
+    CHECK(refusal(options("res", "res/dam_break.csv", "old.csv")) == "");  // not a snapshot's name
+    CHECK(refusal(options("res", "res/dam_break_1.h5", "res/dam_break_fluid.xdmf")) == "");
     CHECK(refusal(options("", "dam_break.xdmf", "dam_break_00000.h5")) == "");  // no snapshots: free names
     // Devices may be shared (e.g. both to /dev/null). Some sandboxes replace /dev/null with a
     // plain file, so take the first real character device.
@@ -96,6 +97,16 @@ TEST_CASE("check_output_paths refuses two outputs that are one file, however the
     CHECK(mdsl_test::read_text("x") == "precious");
 }
 
+TEST_CASE("snapshot_writer_owns knows the writer's file names", "[output_paths]") {
+    using mdsl::detail::snapshot_writer_owns;
+    for (const char* name : {"s.xdmf", "s_00000.h5", "s_99999.h5", "s_100000.h5", "s_00001.xmf", "s_00000-00009.xmf",
+                             "s.xdmf.tmp", "s_00002.h5.tmp", "s_00010-00019.xmf.tmp"})
+        CHECK(snapshot_writer_owns("s", name));
+    for (const char* name : {"s.csv", "s.json", "s_1.h5", "s_0000a.h5", "s_00000-00009.h5", "t_00000.h5", "s_00000.h5x",
+                             "s.xdmfx", "s", ".tmp", "s_.h5", "xs.xdmf"})
+        CHECK_FALSE(snapshot_writer_owns("s", name));
+}
+
 TEST_CASE("check_output_paths refuses files that are the snapshot writer's", "[output_paths]") {
     mdsl_test::TempDir tmp("paths_snap");
     InDir here(tmp.path());
@@ -104,7 +115,8 @@ TEST_CASE("check_output_paths refuses files that are the snapshot writer's", "[o
     fs::create_hard_link("existing/dam_break_00000.h5", "elsewhere.csv");
     for (const std::string out : {"out", "existing", "./existing/"}) {
         for (const std::string leaf : {"dam_break.xdmf", "dam_break_00000.h5", "dam_break_00012.h5.tmp",
-                                       "dam_break.xdmf.tmp", "dam_break_fluid.xdmf"}) {
+                                       "dam_break.xdmf.tmp", "dam_break_00003.xmf", "dam_break_00000-00009.xmf",
+                                       "dam_break_123456.h5"}) {
             for (const std::string option : {"--csv", "--stats"}) {
                 const std::string path = (fs::path(out) / leaf).string();
                 INFO(option << " " << path << " with --out " << out);
