@@ -34,14 +34,30 @@ struct ThreadChoice {
     std::string note;   // why `used` differs from `requested`; empty when it does not
 };
 
+// Whether this solver was built with OpenMP (mdslc --no-openmp, MDSL_OPENMP=OFF: it was not).
+constexpr bool openmp_enabled() {
+#if defined(_OPENMP)
+    return true;
+#else
+    return false;
+#endif
+}
+
 // `requested` is --threads N (0: the OpenMP default, i.e. OMP_NUM_THREADS or all processors,
 // passed in as `openmp_default`).
 inline ThreadChoice choose_threads(int requested, int processors = processor_count(),
-                                   int openmp_default = max_threads()) {
+                                   int openmp_default = max_threads(), bool openmp = openmp_enabled()) {
     ThreadChoice c;
     const int procs = processors > 0 ? processors : 1;
     const bool from_option = requested > 0;
     c.requested = from_option ? requested : openmp_default;
+    if (!openmp) {
+        c.used = 1;
+        if (from_option && requested > 1)
+            c.note = "--threads " + std::to_string(requested) + " has no effect: this solver was built without "
+                     "OpenMP and runs on 1 thread";
+        return c;
+    }
     const long limit = long(max_threads_per_processor) * long(procs);
     c.used = c.requested;
     if (long(c.requested) > limit) {

@@ -38,7 +38,14 @@ TEST_CASE("choose_threads keeps sane requests and caps absurd ones with a note",
     CHECK(mdsl::choose_threads(0, 0, 0).used == 1);
     CHECK(mdsl::choose_threads(5, 0, 1).used == 4);
 
+    // A solver built without OpenMP runs on one thread, and says so when asked for more.
+    c = mdsl::choose_threads(8, 4, 1, /*openmp=*/false);
+    CHECK(c.used == 1);
+    CHECK_THAT(c.note, Catch::Contains("without OpenMP"));
+    CHECK(mdsl::choose_threads(0, 4, 1, false).note.empty());
+    CHECK(mdsl::choose_threads(1, 4, 1, false).note.empty());
+
     // This machine: at least one processor, and the cap is 4 per processor.
     CHECK(mdsl::processor_count() >= 1);
-    CHECK(mdsl::choose_threads(INT_MAX).used == 4 * mdsl::processor_count());
+    if (mdsl::openmp_enabled()) CHECK(mdsl::choose_threads(INT_MAX).used == 4 * mdsl::processor_count());
 }
