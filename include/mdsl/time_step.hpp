@@ -15,7 +15,8 @@
 // a Mach number 10^4 times the weakly-compressible design point of 0.1. The force limit falls as
 // far only under accelerations 10^8 times c0^2/h. Neither is water any more, and a run going on
 // at such steps would need 10^4 times the steps it was planned with. Valid runs stay far from it
-// (the seed dam break: the smallest step is 0.57 of the largest).
+// (the seed dam break, examples/seed_dam_break.mdsl, over its 1 s: the smallest step, 4.4e-5 s,
+// is half the largest, 8.9e-5 s).
 #pragma once
 
 #include <cmath>
