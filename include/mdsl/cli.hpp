@@ -194,7 +194,8 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  --csv-fields LIST  extra CSV columns, comma-separated, from: " + fields + " (default: none)\n";
     h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores; at most 4 per core are\n"
          "                     used (default: 0)\n";
-    h += "  --stats FILE.json  write run statistics (steps, timings, particle counts) as JSON (default: none)\n";
+    h += "  --stats FILE.json  write run statistics (steps, timings, particle counts, where fluid left the\n"
+         "                     domain, fluid that passed through walls) as JSON (default: none)\n";
     h += "  --quiet            no progress line on stderr (default: progress shown)\n";
     h += "  --max-snapshots N  the most output times (t_end/every + 1) a run may have: steps are cut to\n"
          "                     land on each, so a tiny --every is refused rather than run (default: 100000)\n";
@@ -210,13 +211,15 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  0  the run reached the end time\n";
     h += "  1  usage error: a bad option, or outputs that cannot be written or would overwrite each\n"
          "     other, the snapshots, the scene or the solver (all checked before the run starts);\n"
-         "     or an output that failed during the run (e.g. a full disk; the reason is given)\n";
+         "     or an output that failed during the run (e.g. a full disk; the reason is given), or\n"
+         "     the scene needs more memory than the machine has\n";
     h += "  3  the run became unstable and was stopped: a fluid particle left the guard's band (finite\n"
          "     values, density within 0.5-2 rho0), or the time step collapsed (below 1e-4 of the start's,\n"
          "     or too small to advance t); the last snapshot written is good and stays\n";
     h += "  4  the start state fails that guard (or gives no usable time step): a problem of the scene,\n"
          "     found before the first step; nothing is written but --stats\n";
-    h += "A warning (exit status unchanged) says when fluid passed through all the layers of a wall.\n";
+    h += "  A warning (exit status unchanged) says when fluid passed through all the layers of a wall;\n"
+         "  the summary and --stats say where the fluid that left the domain went out.\n";
     return h;
 }
 
