@@ -38,7 +38,7 @@ public:
         std::size_t count = 0;
     };
 
-    // `vertical` is the axis gravity acts along (dim - 1), for the words "bottom" and "top".
+    // Axis dim - 1 is the vertical (gravity acts along it): its faces are called bottom and top.
     DomainExits(int dim, const std::array<real, 3>& lo, const std::array<real, 3>& hi, const WallPenetrations* walls)
         : dim_(dim), lo_(lo), hi_(hi), walls_(walls), faces_(std::size_t(2 * dim)) {}
 
