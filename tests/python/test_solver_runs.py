@@ -279,8 +279,12 @@ def test_wall_checks_fit_the_wall_particles(build_solver, tmp_path, scene):
     solver.run("--t-end", "1e-4", "--every", "1e-4", "--out", "out", "--quiet", cwd=tmp_path)
     import h5py
     with h5py.File(sorted((tmp_path / "out").glob("*_00000.h5"))[0]) as h:
-        pos, kind = h["position"][:, : program.dim], h["kind"][:]
-    walls, fluid = pos[kind == 1], pos[kind == 0]
+        if "walls" in h:  # the layout with /fluid and /walls groups
+            pos = np.concatenate([h["fluid/position"][:], h["walls/position"][:]])[:, : program.dim]
+            kind = np.concatenate([np.zeros(len(h["fluid/position"])), np.ones(len(h["walls/position"]))])
+        else:
+            pos, kind = h["position"][:, : program.dim], h["kind"][:]
+    fluid = pos[kind == 0]
     assert program.wall_checks
     sources = {s.region: s for s in program.sources if s.role == "wall"}
     for check in program.wall_checks:
