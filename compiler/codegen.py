@@ -27,7 +27,7 @@ _PLAIN = set(chr(c) for c in range(0x20, 0x7F)) - {'"', "\\", "?"}
 _SHORT_ESCAPES = {"\n": "\\n", "\t": "\\t", '"': '\\"', "\\": "\\\\", "?": "\\?"}
 
 #: The stages of a generated solver, in the order they run in a time step (one template each).
-STAGES = ("particles", "neighbours", "rates", "integrate", "output")
+STAGES = ("particles", "neighbours", "rates", "integrate", "walls", "output")
 
 _KERNELS = {
     "wendland_c2": ("WendlandC2", "mdsl/models/Kernel_Wendland1995.hpp", "Wendland (1995) C2"),
@@ -149,6 +149,35 @@ def _source_call(src: ir.ParticleSource, dim: int) -> str:
     return f"mdsl::{src.generator}{template_arg}({', '.join(args)});"
 
 
+def _braced(values) -> str:
+    return "{" + ", ".join(cpp_number(v) for v in values) + "}"
+
+
+def _wall_check(check: ir.WallCheck, index: int) -> Dict[str, str]:
+    """One wall's penetration test (include/mdsl/wall_penetration.hpp) as a C++ constant, the
+    call that applies it, and a comment saying what it tests in the scene's numbers."""
+    name = f"wall_check_{_identifier(check.region, 'region name')}"
+    where = _comment(check.origin)
+    if isinstance(check, ir.FlatWallCheck):
+        along = "{" + ", ".join(_braced(a) for a in check.along) + "}"
+        decl = (f"constexpr mdsl::FlatWallCrossing<dim> {name}{{{_braced(check.corner)}, {_braced(check.away)}, "
+                f"{{{along}}}, {_braced(check.lengths)}, {cpp_number(check.thickness)}}};")
+        comment = (f"wall '{check.region}', {where}: flat; passed by a step that crosses the far face of "
+                   f"its layers, {check.thickness:g} m beyond its surface, within the surface's extent")
+    elif isinstance(check, ir.SolidBoxCheck):
+        decl = (f"constexpr mdsl::SolidBoxInterior<dim> {name}{{{_braced(check.lo)}, {_braced(check.hi)}, "
+                f"{_braced(check.thickness)}}};")
+        comment = (f"wall '{check.region}', {where}: solid box; passed by a particle inside it deeper "
+                   f"than its shell ({', '.join(f'{t:g}' for t in check.thickness)} m)")
+    else:
+        decl = (f"constexpr mdsl::SolidBallInterior<dim> {name}{{{_braced(check.center)}, "
+                f"{cpp_number(check.inner_radius)}}};")
+        comment = (f"wall '{check.region}', {where}: solid ball; passed by a particle closer than "
+                   f"{check.inner_radius:g} m to its centre, beneath its shell")
+    return {"decl": decl, "comment": _comment_text(comment), "test": f"{name}.passed(before, now)",
+            "index": str(index)}
+
+
 def _source_comment(src: ir.ParticleSource) -> str:
     what = "fluid" if src.role == "fluid" else "wall"
     return _comment_text(f"{what} region '{_identifier(src.region, 'region name')}': "
@@ -161,11 +190,14 @@ def context(program: ir.Program) -> Dict[str, object]:
         raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
     kernel_type, kernel_header, kernel_title = _KERNELS[program.kernel]
     terms = {t.name for t in program.terms}
-    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp"]
+    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp",
+                          "mdsl/models/PairApproach_Monaghan1992.hpp"]
     headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
     headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
-                "mdsl/solver_support.hpp"]
+                "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp"]
     name = _identifier(program.name, "system name")
+    walls = [_identifier(s.region, "region name") for s in program.sources if s.role == "wall"]
+    axes = AXES[: program.dim]
     return {
         "name": name,
         "source_file_literal": cpp_string_literal(program.source_file),
@@ -188,6 +220,11 @@ def context(program: ir.Program) -> Dict[str, object]:
                           for s in program.sources if s.role == "fluid"],
         "wall_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
                          for s in program.sources if s.role == "wall"],
+        # The walls by name (for the run's report) and their penetration tests, indexed by name.
+        "wall_names": ", ".join(f'"{w}"' for w in walls),
+        "wall_checks": [_wall_check(c, walls.index(c.region)) for c in program.wall_checks],
+        "point_now": ", ".join(f"{a}[i]" for a in axes),
+        "point_before": ", ".join(f"{a}[i] - dt * v{a}[i]" for a in axes),
     }
 
 

@@ -62,6 +62,7 @@
 
 #include "mdsl/config.hpp"
 #include "mdsl/io/snapshot.hpp"
+#include "mdsl/io/snapshot_names.hpp"
 
 namespace mdsl {
 
@@ -212,28 +213,7 @@ private:
         return numbered(first) + range;
     }
 
-    // Is `name` a file this writer makes for `basename_` (or its temporary name)?
-    bool ours(std::string name) const {
-        const std::string tmp = ".tmp";
-        if (name.size() > tmp.size() && name.compare(name.size() - tmp.size(), tmp.size(), tmp) == 0)
-            name.resize(name.size() - tmp.size());
-        if (name == basename_ + ".xdmf") return true;
-        for (const char* kind : kinds)
-            if (name == basename_ + "_" + kind + ".xdmf") return true;
-        if (name.rfind(basename_ + "_", 0) != 0) return false;
-        std::string rest = name.substr(basename_.size() + 1);
-        std::string ext;
-        if (rest.size() > 3 && rest.compare(rest.size() - 3, 3, ".h5") == 0) ext = ".h5";
-        if (rest.size() > 4 && rest.compare(rest.size() - 4, 4, ".xmf") == 0) ext = ".xmf";
-        if (ext.empty()) return false;
-        rest.resize(rest.size() - ext.size());
-        auto number = [](const std::string& t) {
-            return t.size() >= 5 && std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; });
-        };
-        const std::size_t dash = rest.find('-');
-        if (dash == std::string::npos) return number(rest);
-        return ext == ".xmf" && number(rest.substr(0, dash)) && number(rest.substr(dash + 1));
-    }
+    bool ours(const std::string& name) const { return is_snapshot_file(basename_, name); }
 
     void remove_earlier_run() const {
         std::vector<std::filesystem::path> found;
@@ -363,7 +343,7 @@ private:
         return std::string(buf, res.ptr);
     }
 
-    static constexpr std::array<const char*, 2> kinds{"fluid", "walls"};  // the order of the Blocks
+    static constexpr const std::array<const char*, 2>& kinds = snapshot_kinds;  // the order of the Blocks
 
     static std::string document(const std::string& collections) {
         return "<?xml version=\"1.0\" ?>\n"
