@@ -19,7 +19,9 @@ import traceback
 from pathlib import Path
 from typing import List, Optional, Sequence, Tuple
 
-from . import build, codegen, pipeline, resources, source
+from . import pipeline
+from .backend import build, codegen, resources
+from .frontend import source
 from ._version import __version__
 from .diagnostics import DEFAULT_MAX_ERRORS, UserError, render_all
 from .limits import DEFAULT_MAX_CELLS, DEFAULT_MAX_PARTICLES, PRECISIONS, Limits
@@ -275,7 +277,7 @@ def _make_path(path: str) -> str:
 def _depfile_text(target: str, scene: str) -> str:
     deps = ([scene] if scene != source.STDIN else []) + codegen.template_files()
     deps += sorted(str(p) for p in resources.include_dir().rglob("*.hpp"))
-    deps += sorted(str(p) for p in Path(__file__).resolve().parent.glob("*.py"))
+    deps += sorted(str(p) for p in Path(__file__).resolve().parent.rglob("*.py"))
     return f"{_make_path(target)}: \\\n  " + " \\\n  ".join(map(_make_path, deps)) + "\n"
 
 

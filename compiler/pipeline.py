@@ -8,10 +8,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable, Tuple
 
-from . import check, codegen, ir, lower, parser, passes, quantities
+from . import ir
+from .backend import codegen
+from .frontend import check, parser
+from .ir import lower, passes, quantities
 from .diagnostics import DEFAULT_MAX_ERRORS, Diagnostic, DiagnosticSink
 from .limits import Limits
-from .scene import Scene
+from .frontend.scene import Scene
 
 #: The IR passes, in the order they run; each is a pure function Program -> Program.
 PASSES: Tuple[Callable[[ir.Program], ir.Program], ...] = (

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 
-from mdsl.check import check
+from mdsl.frontend.check import check
 from mdsl.diagnostics import DiagnosticSink, Span
-from mdsl.parser import parse
-from mdsl.scene import Ball, Box, Segment
+from mdsl.frontend.parser import parse
+from mdsl.frontend.scene import Ball, Box, Segment
 
 SEED = (Path(__file__).resolve().parents[2] / "examples" / "seed_dam_break.mdsl").read_text()
 

@@ -30,7 +30,8 @@ def test_version_and_help():
 
 
 def test_help_says_the_limits_and_how_to_raise_them():
-    from mdsl import limits, source
+    from mdsl import limits
+    from mdsl.frontend import source
     wide = dict(os.environ, COLUMNS="400")        # argparse would wrap --max-cells at its hyphen
     text = " ".join(subprocess.run([sys.executable, "-m", "mdsl", "--help"], env=wide,
                                    capture_output=True, text=True).stdout.split())

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from mdsl import pipeline, source
+from mdsl import pipeline
+from mdsl.frontend import source
 from mdsl.diagnostics import UserError, render_all
 
 CORPUS = Path(__file__).resolve().parents[1] / "diagnostics"

@@ -18,7 +18,8 @@ import subprocess
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mdsl import codegen, pipeline
+from mdsl.backend import codegen
+from mdsl import pipeline
 
 from conftest import EXAMPLES, mdslc
 

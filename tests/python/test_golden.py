@@ -17,7 +17,7 @@ import sys
 
 import pytest
 
-from mdsl import check as _check
+from mdsl.frontend import check as _check
 from mdsl import pipeline
 
 from conftest import REPO

@@ -81,7 +81,8 @@ def serial(program: ir.Program) -> str:
 
 def lowered(path):
     """The program of a scene before the passes, and the one each pass receives."""
-    from mdsl import check, lower, parser
+    from mdsl.frontend import check, parser
+    from mdsl.ir import lower
     from mdsl.diagnostics import DiagnosticSink
     sink = DiagnosticSink()
     program = lower.lower(check.check(parser.parse(path.read_text(), path.name, sink), sink), sink)

@@ -13,7 +13,9 @@ import subprocess
 
 import pytest
 
-from mdsl import build, ir, lattice
+from mdsl.backend import build
+from mdsl import ir
+from mdsl.ir import lattice
 
 HARNESS = r"""
 #include <mdsl/geometry.hpp>

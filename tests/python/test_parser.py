@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from mdsl import ast
+from mdsl.frontend import ast
 from mdsl.diagnostics import DiagnosticSink, Span
-from mdsl.parser import parse
+from mdsl.frontend.parser import parse
 
 # The seed scene, unchanged (docs/language.md); it must always compile exactly as written.
 SEED = Path(__file__).resolve().parents[2] / "examples" / "seed_dam_break.mdsl"

@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from mdsl import cli, pipeline, quantities
+from mdsl import cli, pipeline
+from mdsl.ir import quantities
 from mdsl.diagnostics import UserError
 from mdsl.limits import Limits
 
@@ -391,7 +392,7 @@ def _smallest_accepted_h(precision: str) -> float:
 
 
 def _syntax_check(cpp: str, tmp_path: Path, name: str, *flags: str) -> subprocess.CompletedProcess:
-    from mdsl import build
+    from mdsl.backend import build
     toolchain = build.find_toolchain(openmp=False)
     source = tmp_path / f"{name}.cpp"
     source.write_text(cpp)

@@ -16,7 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mdsl import build, codegen, ir, lattice, passes, pipeline
+from mdsl.backend import build, codegen
+from mdsl import ir, pipeline
+from mdsl.ir import lattice, passes
 
 from conftest import EXAMPLES, SCENES, Solver
 

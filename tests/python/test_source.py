@@ -14,7 +14,8 @@ import sys
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from mdsl import diagnostics, pipeline, source
+from mdsl import diagnostics, pipeline
+from mdsl.frontend import source
 from mdsl.diagnostics import (DEFAULT_MAX_ERRORS, SOURCE_WIDTH, Diagnostic, Span, UserError,
                               render, split_lines)
 
@@ -213,7 +214,7 @@ NOT_LINE_BREAKS = ["\x0b", "\x0c", "\x1c", "\x1d", "\x1e", "\x85", "\u2028", "\u
 
 def test_no_module_counts_lines_with_splitlines():
     """The next place that counts lines must use diagnostics.split_lines too."""
-    offenders = [f"{p.name}:{n}" for p in sorted(COMPILER.glob("*.py"))
+    offenders = [f"{p.name}:{n}" for p in sorted(COMPILER.rglob("*.py"))
                  for n, line in enumerate(p.read_text().splitlines(), 1)
                  if ".splitlines(" in line and not line.lstrip().startswith("#")
                  and "`str.splitlines`" not in line]
@@ -258,7 +259,7 @@ def test_no_regex_of_the_compiler_matches_unicode_classes():
     """\\d, \\w, \\s and \\b match far more than ASCII in Python; the next regex written with
     one of them must say re.ASCII (or spell its class out)."""
     offenders = []
-    for p in sorted(COMPILER.glob("*.py")):
+    for p in sorted(COMPILER.rglob("*.py")):
         for n, line in enumerate(p.read_text().splitlines(), 1):
             if re.search(r"\bre\.\w+\(", line) and re.search(r"\\[dwsbDWSB]", line) \
                     and "re.ASCII" not in line and "re.A)" not in line:

@@ -13,7 +13,7 @@ import json
 from dataclasses import dataclass
 from typing import Optional, Tuple, Union
 
-from .diagnostics import Span
+from ..diagnostics import Span
 
 Number = Union[int, float]
 Vector = Tuple[float, ...]

@@ -16,7 +16,7 @@ import stat
 import sys
 from typing import Tuple
 
-from .diagnostics import Diagnostic, Span, UserError, split_lines
+from ..diagnostics import Diagnostic, Span, UserError, split_lines
 
 #: The largest scene file mdslc reads: 1 MiB, some hundred times the largest real scene.
 MAX_SCENE_BYTES = 1 << 20

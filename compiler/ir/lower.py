@@ -10,9 +10,10 @@ from __future__ import annotations
 import math
 from typing import List, Optional, Tuple
 
-from . import ir, lattice
-from .diagnostics import DiagnosticSink, Note
-from .scene import Ball, Box, Scene, Segment, Value
+from .. import ir
+from . import lattice
+from ..diagnostics import DiagnosticSink, Note
+from ..frontend.scene import Ball, Box, Scene, Segment, Value
 
 
 def _input(v: Value) -> ir.Input:

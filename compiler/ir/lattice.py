@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from typing import Sequence, Tuple
 
-from .ir import ParticleSource
+from . import ParticleSource
 
 Vector = Tuple[float, ...]
 

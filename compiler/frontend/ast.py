@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Tuple
 
-from .diagnostics import Span
+from ..diagnostics import Span
 
 
 @dataclass(frozen=True)

@@ -25,9 +25,10 @@ import sys
 from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
-from . import ir, lattice
-from .diagnostics import DiagnosticSink, Note, Span
-from .limits import HARD_MAX_CELLS, HARD_MAX_PARTICLES, MAX_SNAPSHOTS, MAX_STEPS, Limits
+from .. import ir
+from . import lattice
+from ..diagnostics import DiagnosticSink, Note, Span
+from ..limits import HARD_MAX_CELLS, HARD_MAX_PARTICLES, MAX_SNAPSHOTS, MAX_STEPS, Limits
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ from __future__ import annotations
 import math
 from typing import List
 
-from . import ir, lattice
+from .. import ir
+from . import lattice
 
 #: Softening of 1/r^2 in pair terms, as a fraction of h^2 (Monaghan 1992 uses 0.01 h^2).
 ETA2_FRACTION = 0.01

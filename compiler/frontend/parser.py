@@ -18,7 +18,7 @@ import re
 from typing import List, Optional
 
 from . import ast
-from .diagnostics import DiagnosticSink, Span, split_lines
+from ..diagnostics import DiagnosticSink, Span, split_lines
 
 _NAME = re.compile(r"[A-Za-z0-9_]+")
 _COMMENT = re.compile(r"[#%]")

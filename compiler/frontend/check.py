@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 from typing import Dict, List, Optional, Tuple
 
 from . import ast
-from .diagnostics import DiagnosticSink, Note, Span, closest, did_you_mean, whole_file
+from ..diagnostics import DiagnosticSink, Note, Span, closest, did_you_mean, whole_file
 from .scene import Ball, Box, Fluid, Geometry, Region, Scene, Segment, Value, Vector, Wall
 
 

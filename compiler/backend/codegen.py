@@ -17,8 +17,9 @@ from typing import Dict, List
 
 import jinja2
 
-from . import ir, resources
-from ._version import __version__
+from .. import ir
+from . import resources
+from .._version import __version__
 
 _IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 # Characters a C++ string literal may hold as they are: printable ASCII but for '"', '\\' and

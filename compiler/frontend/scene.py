@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Tuple, Union
 
-from .diagnostics import Span
+from ..diagnostics import Span
 
 Vector = Tuple[float, ...]  # 2 or 3 components, one per axis (x, y[, z])
 

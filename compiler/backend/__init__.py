@@ -1,0 +1,1 @@
+"""Back end: the folded IR -> C++ through the templates (codegen), and --emit exe (build)."""

@@ -1,0 +1,1 @@
+"""Front end: scene text -> checked `Scene` (source -> parser -> ast -> check -> scene)."""

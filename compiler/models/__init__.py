@@ -1,0 +1,1 @@
+"""The models of the method, as data: one registry entry per model (see registry.py)."""
