@@ -18,7 +18,7 @@ from .frontend.scene import Scene
 
 #: The IR passes, in the order they run; each is a pure function Program -> Program.
 PASSES: Tuple[Callable[[ir.Program], ir.Program], ...] = (
-    passes.prune_unused_terms,   # [Program with every term] -> [Program with the scene's terms]
+    passes.prune_unused_models,  # [Program with every chosen model] -> [the models with weight]
     passes.fold_constants,       # [Program] -> [Program with its constexpr table]
     passes.count_particles,      # [Program] -> [Program with its particle and cell counts]
 )

@@ -18,6 +18,8 @@ from typing import Dict, List
 import jinja2
 
 from .. import ir
+from ..models import REGISTRY
+from ..models.registry import ROLES
 from . import resources
 from .._version import __version__
 
@@ -28,28 +30,13 @@ _PLAIN = set(chr(c) for c in range(0x20, 0x7F)) - {'"', "\\", "?"}
 _SHORT_ESCAPES = {"\n": "\\n", "\t": "\\t", '"': '\\"', "\\": "\\\\", "?": "\\?"}
 
 #: The stages of a generated solver, in the order they run in a time step (one template each).
-STAGES = ("particles", "neighbours", "rates", "integrate", "walls", "output")
+STAGES = ("particles", "neighbours", "walls", "rates", "integrate", "output")
 
-_KERNELS = {
-    "wendland_c2": ("WendlandC2", "mdsl/models/Kernel_Wendland1995.hpp", "Wendland (1995) C2"),
-    "cubic_spline": ("CubicSpline", "mdsl/models/Kernel_MonaghanLattanzio1985.hpp",
-                     "cubic spline, Monaghan & Lattanzio (1985)"),
-}
-
-_TERM_HEADERS = {
-    "density_diffusion": "mdsl/models/DensityDiffusion_Molteni2009.hpp",
-    "artificial_viscosity": "mdsl/models/ArtificialViscosity_Monaghan1992.hpp",
-    "laminar_viscosity": "mdsl/models/Viscosity_Morris1997.hpp",
-}
-
-_TERM_DESCRIPTIONS = {
-    "continuity": "continuity equation, drho/dt = sum_j m_j v_ij . grad W_ij (Monaghan 1992)",
-    "density_diffusion": "density diffusion (Molteni & Colagrossi 2009)",
-    "pressure_gradient": "symmetric pressure gradient, p_i/rho_i^2 + p_j/rho_j^2 (Monaghan 1992)",
-    "artificial_viscosity": "artificial viscosity (Monaghan 1992)",
-    "laminar_viscosity": "laminar viscosity (Morris, Fox & Zhu 1997)",
-    "gravity": "gravity as a body acceleration",
-}
+#: Headers every solver includes, before and after the models'.
+_CORE_HEADERS = ("mdsl/config.hpp", "mdsl/pair.hpp", "mdsl/sweep.hpp",
+                 "mdsl/models/PairApproach_Monaghan1992.hpp")
+_RUNTIME_HEADERS = ("mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
+                    "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp")
 
 AXES = ("x", "y", "z")
 
@@ -179,6 +166,54 @@ def _wall_check(check: ir.WallCheck, index: int) -> Dict[str, str]:
             "index": str(index)}
 
 
+def _model_arg(name: str, constants: Dict[str, ir.Constant]) -> str:
+    """A model constructor's argument: a constant by name; 'x?' may be missing (no limit)."""
+    if name.endswith("?"):
+        return name[:-1] if name[:-1] in constants else "mdsl::no_limit"
+    if name not in constants:
+        raise ValueError(f"a model needs the constant {name!r}, which the program does not have")
+    return name
+
+
+def _models(program: ir.Program) -> Dict[str, object]:
+    """The chosen models as C++: headers, declarations, and the pair calls of each sweep's rows,
+    in the order of the families (models/registry.py). Every line comes from the registry."""
+    constants = {c.name: c for c in program.constants}
+    chosen = [REGISTRY.get(m.family, m.name) for m in program.models]
+    density = REGISTRY.get("density", program.model("density").name)
+    fmt = {"dim": "dim", "integrate_density": "true" if density.integrates_density else "false"}
+    headers: List[str] = list(_CORE_HEADERS)
+    declarations, roles = [], {role: [] for role in ROLES}
+    instances = set()
+    for model in chosen:
+        for h in (model.header,) + model.extra_headers:
+            if h not in headers:
+                headers.append(h)
+        for piece in model.pieces:
+            roles[piece.role].append(f"{piece.instance}.pair(p, s);")
+            if piece.instance in instances:
+                continue    # a piece two models share (the continuity term)
+            instances.add(piece.instance)
+            args = ", ".join(_model_arg(a, constants) for a in piece.args)
+            declarations.append({
+                "decl": f"constexpr {piece.cpp_type.format(**fmt)} {piece.instance}{{{args}}};",
+                "comment": _comment_text(f"{model.family} model '{model.name}': {model.title}")})
+    wall = REGISTRY.get("wall", program.model("wall").name)
+    missing = [w for w in wall.wall_terms if w not in instances]
+    if missing:
+        raise ValueError(f"wall model {wall.name} calls {missing}, which no chosen model declares")
+    headers += [h for h in _RUNTIME_HEADERS if h not in headers]
+    return {
+        "headers": headers,
+        "model_decls": declarations,
+        "model_lines": [_comment_text(f"{m.family}: {m.name} - {m.title}") for m in chosen],
+        "papers": [_comment_text(f"{m.name}: {m.paper}") for m in chosen],
+        "fluid_density_calls": list(dict.fromkeys(roles["fluid_density"])),
+        "wall_density_calls": [f"{w}.pair(p, s);" for w in wall.wall_terms],
+        "fluid_force_calls": list(dict.fromkeys(roles["fluid_force"])),
+    }
+
+
 def _source_comment(src: ir.ParticleSource) -> str:
     what = "fluid" if src.role == "fluid" else "wall"
     return _comment_text(f"{what} region '{_identifier(src.region, 'region name')}': "
@@ -189,13 +224,6 @@ def context(program: ir.Program) -> Dict[str, object]:
     """Everything the templates need, as strings, lists and booleans."""
     if not program.constants:
         raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
-    kernel_type, kernel_header, kernel_title = _KERNELS[program.kernel]
-    terms = {t.name for t in program.terms}
-    headers: List[str] = ["mdsl/config.hpp", kernel_header, "mdsl/models/EOS_Tait_Monaghan1994.hpp",
-                          "mdsl/models/PairApproach_Monaghan1992.hpp"]
-    headers += [h for name, h in _TERM_HEADERS.items() if name in terms]
-    headers += ["mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
-                "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp"]
     name = _identifier(program.name, "system name")
     walls = [_identifier(s.region, "region name") for s in program.sources if s.role == "wall"]
     axes = AXES[: program.dim]
@@ -207,14 +235,11 @@ def context(program: ir.Program) -> Dict[str, object]:
         "version": __version__,
         "stages": STAGES,
         "dim": program.dim,
-        "axes": AXES[: program.dim],
+        "axes": axes,
         "vertical": program.dim - 1,
-        "headers": headers,
-        "kernel_type": f"mdsl::{kernel_type}<dim>",
-        "kernel_title": kernel_title,
-        "term_lines": [_TERM_DESCRIPTIONS[t.name] for t in program.terms],
-        "terms": sorted(terms),
-        "has": {name: (name in terms) for name in _TERM_DESCRIPTIONS},
+        **_models(program),
+        "has_gravity": program.has_gravity,
+        "has_walls": bool(walls),
         "constants": [{"decl": _constant_decl(c), "comment": _comment(c.origin)}
                       for c in program.constants],
         "fluid_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
@@ -224,8 +249,6 @@ def context(program: ir.Program) -> Dict[str, object]:
         # The walls by name (for the run's report) and their penetration tests, indexed by name.
         "wall_names": ", ".join(f'"{w}"' for w in walls),
         "wall_checks": [_wall_check(c, walls.index(c.region)) for c in program.wall_checks],
-        "point_now": ", ".join(f"{a}[i]" for a in axes),
-        "point_before": ", ".join(f"{a}[i] - dt * v{a}[i]" for a in axes),
     }
 
 
@@ -273,7 +296,8 @@ def summary_lines(program: ir.Program) -> List[str]:
                       " where walls meet, particles closer than dx/2 are merged)")
     lines = [f"particles: {_count(s.fluid_particles)} fluid{walls_text}",
              f"neighbour grid: {' x '.join(_count(c) for c in s.cells)} = {_count(s.n_cells)} "
-             f"cells of side 2h = {2 * program.smoothing_length:g} m or a little more",
+             f"cells of side {program.constant('support').value:g} m (the kernel support) or a "
+             "little more",
              f"time: at least {_count(s.steps)} steps to t = {program.end_time:g} s, "
              f"{_count(s.snapshots)} snapshots"]
     return lines

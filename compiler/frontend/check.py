@@ -20,7 +20,9 @@ from typing import Dict, List, Optional, Tuple
 
 from . import ast
 from ..diagnostics import DiagnosticSink, Note, Span, closest, did_you_mean, whole_file
-from .scene import Ball, Box, Fluid, Geometry, Region, Scene, Segment, Value, Vector, Wall
+from ..models import COMBINABLE, FAMILIES, REGISTRY, default_names
+from .scene import (Ball, Box, Fluid, Geometry, ModelChoice, Region, Scene, Segment, Value, Vector,
+                    Wall)
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,7 @@ _COMMANDS: Dict[str, _Syntax] = {
     "output": _Syntax(("dt",), r"\output{0.02}"),
     "domain": _Syntax(("region",), r"\domain{tank}"),
     "kernel": _Syntax(("name",), r"\kernel{wendland_c2}"),
+    "model": _Syntax(("family", "name"), r"\model{density}{molteni2009}"),
 }
 
 _REQUIRED = ("system", "fluid", "density", "smoothing")
@@ -57,7 +60,6 @@ _ONCE = ("system", "density", "viscosity", "smoothing", "spacing", "soundspeed",
 # Shape word -> geometry kind. Synonyms exist because the dimension comes from the constraints
 # (a `rectangle` with a z constraint is a box), not from the word.
 _SHAPES = {"rectangle": "box", "box": "box", "line": "line", "circle": "ball", "sphere": "ball"}
-_KERNELS = ("wendland_c2", "cubic_spline")
 _AXES = ("x", "y", "z")
 
 # Range rules of numeric values: rule -> (test, how the requirement reads in a message).
@@ -77,14 +79,24 @@ _NUMERIC = {
     "endtime": ("the end time", "positive"),
     "output": ("the output interval", "positive"),
 }
-# \parameter names -> (rule, default; None: derived from h and dx).
-_PARAMETERS = {
+# \parameter names of the scene itself -> (rule, default; None: derived from h and dx). The other
+# parameters belong to models (models/registry.py: each model's `params`).
+_SCENE_PARAMETERS = {
     "g": ("nonnegative", 0.0),
-    "alpha": ("nonnegative", 0.01),
-    "delta": ("nonnegative", 0.1),
-    "cfl": ("courant", 0.2),
     "layers": ("count", None),
 }
+
+
+def _parameter_rule(name: str) -> Optional[str]:
+    """The range rule of a \\parameter name, or None for a name no one knows."""
+    if name in _SCENE_PARAMETERS:
+        return _SCENE_PARAMETERS[name][0]
+    models = REGISTRY.models_with_param(name)
+    return models[0].param(name).rule if models else None
+
+
+def _all_parameters() -> Tuple[str, ...]:
+    return tuple(_SCENE_PARAMETERS) + REGISTRY.all_params()
 
 # ASCII only: Python's \d and float() also take Arabic-Indic or full-width digits ('١٠٠٠', '１０'),
 # which no C++ compiler or editor search would read as a number.
@@ -291,7 +303,8 @@ class _Checker:
         self.params: Dict[str, ast.Command] = {}
         self.walls: List[_Ref] = []
         self.domain: Optional[_Ref] = None
-        self.kernel: Optional[str] = None
+        # Models the scene chose: family -> (registry names, the command, where the name is).
+        self.chosen: Dict[str, Tuple[Tuple[str, ...], ast.Command, Span]] = {}
         # Names a misspelling was probably meant as: no second error saying they are missing.
         self.meant: set = set()
         self.use_spans: set = set()     # spans of the commands that use a region by name
@@ -562,12 +575,14 @@ class _Checker:
 
     def on_parameter(self, cmd: ast.Command) -> None:
         name = _whole(cmd.args[0])
-        if name.text not in _PARAMETERS:
-            hint = did_you_mean(name.text, _PARAMETERS)
-            if closest(name.text, _PARAMETERS) in (None, "g"):
+        rule = _parameter_rule(name.text)
+        if rule is None:
+            known = _all_parameters()
+            hint = did_you_mean(name.text, known)
+            if closest(name.text, known) in (None, "g"):
                 self.meant.add("g")     # e.g. \parameter{gravity}{9.81}
             self.error(f"unknown parameter {_found(name.text)}", name.span,
-                       notes=["the parameters are: " + ", ".join(_PARAMETERS)],
+                       notes=["the parameters are: " + ", ".join(known)],
                        helps=[hint or r"gravity, for example, is '\parameter{g}{9.81}'"])
             return
         if name.text in self.params:
@@ -576,8 +591,7 @@ class _Checker:
                        helps=["keep only one of them"])
             return
         self.params[name.text] = cmd
-        v = self.value(cmd.args[1], f"parameter '{name.text}'", _PARAMETERS[name.text][0],
-                       _text(cmd))
+        v = self.value(cmd.args[1], f"parameter '{name.text}'", rule, _text(cmd))
         if v is not None:
             self.values[name.text] = v
 
@@ -586,14 +600,49 @@ class _Checker:
         self.domain = _Ref(p.text, p.span, cmd)
 
     def on_kernel(self, cmd: ast.Command) -> None:
-        p = _whole(cmd.args[0])
-        if p.text in _KERNELS:
-            self.kernel = p.text
+        """`\\kernel{name}`: the shorthand of `\\model{kernel}{name}`."""
+        self._choose("kernel", _whole(cmd.args[0]), cmd)
+
+    def on_model(self, cmd: ast.Command) -> None:
+        family = _whole(cmd.args[0])
+        if family.text not in FAMILIES:
+            hint = did_you_mean(family.text, FAMILIES)
+            self.error(f"unknown model family {_found(family.text)}", family.span,
+                       notes=["the families are: " + ", ".join(FAMILIES)],
+                       helps=[hint] if hint else [])
             return
-        hint = did_you_mean(p.text, _KERNELS)
-        self.error(f"unknown kernel {_found(p.text)}", p.span,
-                   notes=["the kernels are: " + ", ".join(_KERNELS)],
-                   helps=[hint] if hint else [])
+        self._choose(family.text, _whole(cmd.args[1]), cmd)
+
+    def _choose(self, family: str, names: _Piece, cmd: ast.Command) -> None:
+        """Record the models a scene chose for `family` (several, joined by '+', where the family
+        combines them), each checked against the registry."""
+        if family in self.chosen:
+            first = self.chosen[family][1]
+            self.error(f"the {family} model is chosen more than once", cmd.name_span,
+                       notes=[f"first chosen at {_at(first.span)}"],
+                       helps=["keep only one of them"])
+            return
+        parts = [s.strip() for s in names.text.split("+")]
+        if len(parts) > 1 and family not in COMBINABLE:
+            self.error(f"only one {family} model can be chosen, found {_found(names.text)}",
+                       names.span, helps=["the models of a family that combine are: " +
+                                          ", ".join(sorted(COMBINABLE))])
+            return
+        resolved = []
+        for part in parts:
+            model = REGISTRY.get(family, part)
+            if model is None:
+                hint = did_you_mean(part, REGISTRY.names(family))
+                self.error(f"unknown {family} model {_found(part)}", names.span,
+                           notes=[f"the {family} models are: " + ", ".join(REGISTRY.names(family))],
+                           helps=[hint] if hint else [])
+                return
+            if model.name in resolved:
+                self.error(f"{family} model '{model.name}' is chosen twice", names.span,
+                           helps=["name each model once"])
+                return
+            resolved.append(model.name)
+        self.chosen[family] = (tuple(resolved), cmd, names.span)
 
     # --- pass 2: the file as a whole ---
 
@@ -635,11 +684,14 @@ class _Checker:
         gravity = self.values.get("g") or Value(0.0, None, "")
         sound = self.sound_speed(fluid_geom, gravity, dim)
         domain = self.check_domain(geometry, fluid_geom, walls, h, dx, layers, dim)
-        if len(self.sink.errors) > self.errors_before or domain is None or sound is None:
+        viscosity = self.values.get("viscosity")
+        models = self.resolve_models(viscous=viscosity is not None and viscosity.value > 0)
+        if (len(self.sink.errors) > self.errors_before or domain is None or sound is None
+                or models is None):
             return None
         self.warn_unused()
+        self.warn_undamped(models, walls)
         end = self.values.get("endtime") or Value(1.0, None, "")
-        viscosity = self.values.get("viscosity")
         return Scene(
             name=self.system,
             source_file=self.tree.path,
@@ -661,15 +713,77 @@ class _Checker:
             end_time=end,
             output_every=self.values.get("output") or Value(end.value / 50, None, "end_time/50",
                                                             inputs=(end,)),
-            alpha=self._parameter("alpha"),
-            delta=self._parameter("delta"),
-            cfl=self._parameter("cfl"),
             layers=layers,
-            kernel=self.kernel or "wendland_c2",
+            models=models,
         )
 
-    def _parameter(self, name: str) -> Value:
-        return self.values.get(name) or Value(_PARAMETERS[name][1], None, "")
+    def resolve_models(self, viscous: bool) -> Optional[Tuple[ModelChoice, ...]]:
+        """The scene's model of every family, its choice or the family's default, each with all
+        its parameters (written, or the model's default). Reports a model whose needs the scene
+        does not meet, and a parameter that none of the scene's models has."""
+        errors = len(self.sink.errors)
+        out: List[ModelChoice] = []
+        for family in FAMILIES:
+            names, cmd, span = self.chosen.get(family) or (default_names(family, viscous=viscous),
+                                                           None, None)
+            for name in names:
+                model = REGISTRY.get(family, name)
+                if model.requires_viscosity and not viscous:
+                    self.error(f"{family} model '{name}' needs the fluid's viscosity, and the "
+                               "scene gives none", span,
+                               helps=[r"add '\viscosity{mu}' after \fluid (water at 20 C: "
+                                      r"\viscosity{0.001}), or choose another viscosity model"])
+                params = tuple((p.name, self.values.get(p.name) or Value(p.default, None, ""))
+                               for p in model.params)
+                out.append(ModelChoice(family, name, params, span, _text(cmd) if cmd else ""))
+        if viscous and "viscosity" in self.chosen and not any(
+                REGISTRY.get("viscosity", m.name).requires_viscosity for m in out
+                if m.family == "viscosity"):
+            names, cmd, span = self.chosen["viscosity"]
+            self.sink.warning(r"the fluid's \viscosity is not used", span,
+                              notes=[f"the viscosity model{'s' if len(names) > 1 else ''} "
+                                     f"{'+'.join(names)} of this scene do{'es' if len(names) == 1 else ''} "
+                                     "not read it"],
+                              helps=["add the laminar term: "
+                                     f"'\\model{{viscosity}}{{{'+'.join(names + ('laminar',))}}}'"])
+        used = {name for m in out for name, _ in m.params} | set(_SCENE_PARAMETERS)
+        for name, cmd in self.params.items():
+            if name in used or name not in self.values:
+                continue
+            owners = REGISTRY.models_with_param(name)
+            families = sorted({m.family for m in owners})
+            mine = ", ".join(f"{f} model {'+'.join(m.name for m in out if m.family == f)}"
+                             for f in families)
+            self.error(f"parameter '{name}' is not used by this scene's models", _whole(cmd.args[0]).span,
+                       notes=[f"'{name}' belongs to " + ", ".join(f"{m.family} model '{m.name}'"
+                                                             for m in owners)
+                              + f"; this scene has the {mine}"],
+                       helps=[f"choose one of those models with '\\model{{{owners[0].family}}}"
+                              f"{{{owners[0].name}}}', or remove the parameter"])
+        return tuple(out) if len(self.sink.errors) == errors else None
+
+    def warn_undamped(self, models: Tuple[ModelChoice, ...], walls) -> None:
+        """Dynamic boundary particles with no dissipation at all (no viscosity, no density
+        diffusion) leave the wall-fluid noise undamped: measured, it grows (docs/design.md)."""
+        if not walls or not any(m.family == "wall" and m.name == "dbc" for m in models):
+            return
+        def active(m: ModelChoice) -> bool:
+            coefficient = REGISTRY.get(m.family, m.name).coefficient
+            return coefficient is None or dict(m.params)[coefficient].value != 0
+        damping = [m for m in models if m.family == "viscosity" and active(m)]
+        diffusion = [m for m in models if m.family == "density" and active(m)
+                     and REGISTRY.get(m.family, m.name).coefficient is not None]
+        if damping or diffusion:
+            return
+        zeroed = next((cmd for name, cmd in self.params.items() if name in ("alpha", "delta")), None)
+        self.sink.warning("no dissipation at all: no viscosity and no density diffusion, with "
+                          "dynamic boundary particles",
+                          _whole(zeroed.args[1]).span if zeroed is not None else whole_file(self.tree.path),
+                          notes=["the pressure noise next to dynamic boundary particles then "
+                                 "has nothing to damp it"],
+                          helps=[r"keep a little artificial viscosity (\parameter{alpha}{0.01}) "
+                                 "or density diffusion, unless this is a test of the undamped "
+                                 "method"])
 
     def _dimension(self) -> int:
         return 3 if any(len(d.axes) == 3 or (d.center and len(d.center[0]) == 3)

@@ -112,6 +112,17 @@ class Wall:
 
 
 @dataclass(frozen=True)
+class ModelChoice:
+    """A model of the method the scene uses (models/registry.py), with every parameter of the
+    model: written in the scene or the model's default."""
+    family: str
+    name: str                           # the registry's name (an alias resolved)
+    params: Tuple[Tuple[str, Value], ...]
+    span: Optional[Span]                # where the scene chose it; None: the family's default
+    source: str = ""                    # the command as written, e.g. "\\model{density}{continuity}"
+
+
+@dataclass(frozen=True)
 class Scene:
     name: str                     # from \system
     source_file: str              # path as given on the command line
@@ -128,11 +139,16 @@ class Scene:
     gravity: Value                # g [m/s^2], acting along -y (2D) or -z (3D); default 0
     end_time: Value               # [s]
     output_every: Value           # [s]
-    alpha: Value                  # Monaghan (1992) artificial viscosity coefficient
-    delta: Value                  # Molteni & Colagrossi (2009) density diffusion coefficient
-    cfl: Value                    # Courant number of the time-step condition
     layers: Value                 # layers of boundary particles on each wall (integer)
-    kernel: str                   # "wendland_c2" | "cubic_spline"
+    models: Tuple[ModelChoice, ...]   # one per family (viscosity: any number), in FAMILIES order
+
+    def models_of(self, family: str) -> Tuple[ModelChoice, ...]:
+        return tuple(m for m in self.models if m.family == family)
+
+    def model(self, family: str) -> ModelChoice:
+        """The model of a family that has exactly one."""
+        (m,) = self.models_of(family)
+        return m
 
     def region(self, name: str) -> Region:
         for r in self.regions:

@@ -105,16 +105,17 @@ WallCheck = Union[FlatWallCheck, SolidBoxCheck, SolidBallCheck]
 
 
 @dataclass(frozen=True)
-class Term:
-    """One term of the governing equations, named after the paper that defines it.
+class ModelUse:
+    """A model of the method (an entry of models/registry.py) the program uses, with the value of
+    each of its parameters. The model's coefficient, where it has one, is one of these values:
+    a model whose coefficient is 0 is removed (or replaced) by `passes.prune_unused_models`."""
+    family: str               # e.g. "density"
+    name: str                 # e.g. "molteni2009"
+    params: Tuple[Tuple[str, float], ...]
+    origin: Origin            # where the scene chose it (or "default ...")
 
-    `equation` is "continuity" or "momentum"; `coefficient` is the scene number that scales the
-    term (a term whose coefficient is zero is removed by `passes.prune_unused_terms`)."""
-    name: str                 # e.g. "artificial_viscosity"
-    model: str                # e.g. "Monaghan1992"
-    equation: str
-    coefficient: Optional[float]
-    origin: Origin
+    def param(self, name: str) -> float:
+        return dict(self.params)[name]
 
 
 @dataclass(frozen=True)
@@ -153,16 +154,12 @@ class Program:
     name: str
     source_file: str
     dim: int
-    kernel: str                           # "wendland_c2" | "cubic_spline"
     smoothing_length: float
     spacing: float
     rho0: float
     sound_speed: float
     gravity: Vector                       # acceleration vector [m/s^2]
-    viscosity: Optional[float]            # dynamic viscosity mu [Pa s]; None: inviscid
-    alpha: float
-    delta: float
-    cfl: float
+    viscosity: Optional[float]            # the fluid's dynamic viscosity mu [Pa s]; None: none given
     layers: int
     end_time: float
     output_every: float
@@ -170,15 +167,35 @@ class Program:
     domain_hi: Vector
     fluid_top: float                      # free-surface height of the still column (hydrostatic start)
     sources: Tuple[ParticleSource, ...]
-    terms: Tuple[Term, ...]
-    origins: Tuple[Tuple[str, Origin], ...] = ()  # where the scalar fields above came from
+    models: Tuple[ModelUse, ...]          # one per family (viscosity: any number), FAMILIES order
+    origins: Tuple[Tuple[str, Origin], ...] = ()  # where the scalar fields and parameters came from
     wall_checks: Tuple[WallCheck, ...] = ()  # one per wall that fluid can pass through, in scene order
     constants: Tuple[Constant, ...] = ()  # filled by passes.fold_constants
     sizes: Optional["Sizes"] = None       # filled by passes.count_particles
 
     # -- small queries the code generator and the tests use ---------------------------------
-    def has_term(self, name: str) -> bool:
-        return any(t.name == name for t in self.terms)
+    def models_of(self, family: str) -> Tuple[ModelUse, ...]:
+        return tuple(m for m in self.models if m.family == family)
+
+    def model(self, family: str) -> ModelUse:
+        """The model of a family that has exactly one (kernel, density, eos, ...)."""
+        (m,) = self.models_of(family)
+        return m
+
+    def uses(self, family: str, name: str) -> bool:
+        return any(m.family == family and m.name == name for m in self.models)
+
+    def param(self, name: str) -> float:
+        """The value of a parameter of one of the program's models."""
+        for m in self.models:
+            for key, value in m.params:
+                if key == name:
+                    return value
+        raise KeyError(name)
+
+    @property
+    def has_gravity(self) -> bool:
+        return any(g != 0.0 for g in self.gravity)
 
     def origin_of(self, field: str) -> Origin:
         for key, origin in self.origins:

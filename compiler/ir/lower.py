@@ -13,7 +13,7 @@ from typing import List, Optional, Tuple
 from .. import ir
 from . import lattice
 from ..diagnostics import DiagnosticSink, Note
-from ..frontend.scene import Ball, Box, Scene, Segment, Value
+from ..frontend.scene import Ball, Box, ModelChoice, Scene, Segment, Value
 
 
 def _input(v: Value) -> ir.Input:
@@ -28,6 +28,15 @@ def _origin(command: str, value: Value) -> ir.Origin:
         return ir.Origin(f"default {value.note or _fmt(value.value)} (no \\{command})", 0, inputs)
     text = value.source or f"\\{command}{{{_fmt(value.value)}}}"
     return ir.Origin(text, value.span.line, inputs, value.span)
+
+
+def _model_use(m: ModelChoice) -> ir.ModelUse:
+    """A scene's model choice in the IR: the registry's name and its parameters' values."""
+    if m.span is None:
+        origin = ir.Origin(f"default {m.family} model (no \\model{{{m.family}}})")
+    else:
+        origin = ir.Origin(m.source or f"\\model{{{m.family}}}{{{m.name}}}", m.span.line, (), m.span)
+    return ir.ModelUse(m.family, m.name, tuple((name, v.value) for name, v in m.params), origin)
 
 
 def _defined_here(region) -> Note:
@@ -193,33 +202,22 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
 
     g = scene.gravity.value
     gravity = tuple(-g if d == vertical else 0.0 for d in range(scene.dim))
-    mu = fluid.viscosity.value if fluid.viscosity is not None else 0.0
-    terms = (
-        ir.Term("continuity", "Monaghan1992", "continuity", 1.0, ir.Origin("the method")),
-        ir.Term("density_diffusion", "Molteni2009", "continuity", scene.delta.value,
-                _origin("parameter{delta}", scene.delta)),
-        ir.Term("pressure_gradient", "Monaghan1992", "momentum", 1.0, ir.Origin("the method")),
-        ir.Term("artificial_viscosity", "Monaghan1992", "momentum", scene.alpha.value,
-                _origin("parameter{alpha}", scene.alpha)),
-        ir.Term("laminar_viscosity", "Morris1997", "momentum", mu,
-                _origin("viscosity", fluid.viscosity) if fluid.viscosity else ir.Origin("no \\viscosity")),
-        ir.Term("gravity", "body_force", "momentum", g, _origin("parameter{g}", scene.gravity)),
-    )
+    models = tuple(_model_use(m) for m in scene.models)
     origins = (
         ("smoothing_length", _origin("smoothing", fluid.smoothing)),
         ("spacing", _origin("spacing", scene.spacing)),
         ("rho0", _origin("density", fluid.density)),
         ("sound_speed", _origin("soundspeed", scene.sound_speed)),
         ("gravity", _origin("parameter{g}", scene.gravity)),
-        ("alpha", _origin("parameter{alpha}", scene.alpha)),
-        ("delta", _origin("parameter{delta}", scene.delta)),
-        ("cfl", _origin("parameter{cfl}", scene.cfl)),
         ("layers", _origin("parameter{layers}", scene.layers)),
         ("end_time", _origin("endtime", scene.end_time)),
         ("output_every", _origin("output", scene.output_every)),
     )
     if fluid.viscosity is not None:
         origins += (("viscosity", _origin("viscosity", fluid.viscosity)),)
+    # Every model parameter, by its name (a name belongs to one model of a scene at most).
+    origins += tuple((name, _origin(f"parameter{{{name}}}", value))
+                     for m in scene.models for name, value in m.params)
     domain_inputs = tuple(_input(v) for v in scene.domain_inputs)
     if scene.domain_region is not None:
         r = scene.region(scene.domain_region)
@@ -235,16 +233,12 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         name=scene.name,
         source_file=scene.source_file,
         dim=scene.dim,
-        kernel=scene.kernel,
         smoothing_length=fluid.smoothing.value,
         spacing=scene.spacing.value,
         rho0=fluid.density.value,
         sound_speed=scene.sound_speed.value,
         gravity=gravity,
         viscosity=fluid.viscosity.value if fluid.viscosity is not None else None,
-        alpha=scene.alpha.value,
-        delta=scene.delta.value,
-        cfl=scene.cfl.value,
         layers=int(scene.layers.value),
         end_time=scene.end_time.value,
         output_every=scene.output_every.value,
@@ -252,7 +246,7 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
         domain_hi=scene.domain.hi,
         fluid_top=_top(fluid_geometry, vertical),
         sources=tuple(sources),
-        terms=terms,
+        models=models,
         origins=origins,
         wall_checks=tuple(wall_checks),
     )

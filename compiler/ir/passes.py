@@ -5,27 +5,37 @@ They run in the order `pipeline.PASSES` lists. None of them edits its argument.
 from __future__ import annotations
 
 import math
-from typing import List
+from typing import Dict, List
 
 from .. import ir
+from ..models import REGISTRY
 from . import lattice
 
 #: Softening of 1/r^2 in pair terms, as a fraction of h^2 (Monaghan 1992 uses 0.01 h^2).
 ETA2_FRACTION = 0.01
-#: Tait's exponent for water (Batchelor 1967; Monaghan 1994).
-TAIT_GAMMA = 7
 
 
-def prune_unused_terms(program: ir.Program) -> ir.Program:
-    """Drop every term whose coefficient is zero: the scene gets no code for physics it lacks.
+def prune_unused_models(program: ir.Program) -> ir.Program:
+    """Drop every model whose coefficient is zero, or replace it by what it then is: the scene
+    gets no code for physics it lacks.
 
-    Before: terms = (continuity, density_diffusion[0.1], pressure_gradient,
-                     artificial_viscosity[0.01], laminar_viscosity[0.0], gravity[9.81])
-    After:  terms = (continuity, density_diffusion[0.1], pressure_gradient,
-                     artificial_viscosity[0.01], gravity[9.81])
+    Before: models = (kernel wendland_c2, density molteni2009[delta 0], eos tait,
+                      viscosity artificial[alpha 0.01], viscosity laminar, ...)
+    After:  models = (kernel wendland_c2, density continuity, eos tait,
+                      viscosity artificial[alpha 0.01], viscosity laminar, ...)
     """
-    kept = tuple(t for t in program.terms if t.coefficient is None or t.coefficient != 0.0)
-    return program.replace(terms=kept)
+    kept: List[ir.ModelUse] = []
+    for m in program.models:
+        model = REGISTRY.get(m.family, m.name)
+        if model.coefficient is None or m.param(model.coefficient) != 0.0:
+            kept.append(m)
+        elif model.off is not None:
+            off = REGISTRY.get(m.family, model.off)
+            kept.append(ir.ModelUse(m.family, off.name, tuple((p.name, m.param(p.name))
+                                                              for p in off.params),
+                                    ir.Origin(f"{m.name} with {model.coefficient} = 0 is {off.name}",
+                                              m.origin.line, m.origin.inputs, m.origin.span)))
+    return program.replace(models=tuple(kept))
 
 
 def _power(x: float, n: int) -> float:
@@ -37,13 +47,19 @@ def _power(x: float, n: int) -> float:
     return out
 
 
+def support_radius(program: ir.Program) -> float:
+    """The kernel's support radius: its multiple of h (models/kernels.py) times h."""
+    return REGISTRY.get("kernel", program.model("kernel").name).support * program.smoothing_length
+
+
 def fold_constants(program: ir.Program) -> ir.Program:
     """Compute every number the solver needs once, here, so the C++ holds only `constexpr`s.
 
     Before: constants = ()
     After:  constants = (dim=2, h=0.02, dx=0.0154, support=0.04, mass=0.2367, rho0=1000, c0=44.29,
-                         B=2.80e5, gravity=(0, -9.81), ...)
-    Only the constants of the terms that remain are emitted (run after `prune_unused_terms`).
+                         ..., then each model's parameters and derived constants: delta=0.1,
+                         diffusion_coeff=0.177, alpha=0.01, tait_B=2.80e5, cfl=0.2, ...)
+    Only the constants of the models that remain are emitted (run after `prune_unused_models`).
     Each derived constant lists the written numbers it comes from (its origin's inputs), so that
     `quantities.check`, which checks every constant, can say which command made it too large or
     too small. Nothing here raises on extreme numbers: inf and 0 are for that check to report.
@@ -55,21 +71,20 @@ def fold_constants(program: ir.Program) -> ir.Program:
     def derived(text: str, *fields: str) -> ir.Origin:
         return ir.Origin(text, 0, ir.merge_inputs(*(o(f) for f in fields)))
 
+    kernel = REGISTRY.get("kernel", p.model("kernel").name)
     constants: List[ir.Constant] = [
         ir.Constant("dim", d, "int", derived("number of axes given by the regions")),
         ir.Constant("h", h, "real", o("smoothing_length")),
         ir.Constant("dx", dx, "real", o("spacing")),
-        ir.Constant("support", 2.0 * h, "real",
-                    derived("kernel support radius 2h", "smoothing_length")),
+        ir.Constant("support", support_radius(p), "real",
+                    derived(f"kernel support radius {kernel.support:g}h ({kernel.name})",
+                            "smoothing_length")),
         ir.Constant("mass", p.rho0 * _power(dx, d), "real",
                     derived(f"particle mass rho0*dx^{d}", "rho0", "spacing")),
         ir.Constant("rho0", p.rho0, "real", o("rho0")),
         ir.Constant("c0", p.sound_speed, "real", o("sound_speed")),
-        ir.Constant("tait_B", p.rho0 * p.sound_speed * p.sound_speed / TAIT_GAMMA, "real",
-                    derived("Tait stiffness B = rho0*c0^2/7", "rho0", "sound_speed")),
         ir.Constant("eta2", ETA2_FRACTION * h * h, "real",
                     derived("0.01 h^2, keeps 1/r^2 finite", "smoothing_length")),
-        ir.Constant("cfl", p.cfl, "real", o("cfl")),
         ir.Constant("layers", p.layers, "int", o("layers")),
         ir.Constant("duplicate_tolerance", 0.5 * dx, "real",
                     derived("wall particles closer than dx/2 to another are merged", "spacing")),
@@ -79,20 +94,35 @@ def fold_constants(program: ir.Program) -> ir.Program:
         ir.Constant("end_time", p.end_time, "real", o("end_time")),
         ir.Constant("output_every", p.output_every, "real", o("output_every")),
     ]
-    if p.has_term("gravity"):
+    if p.has_gravity:
         constants.append(ir.Constant("gravity", p.gravity, "vector", o("gravity")))
-    if p.has_term("artificial_viscosity"):
-        constants.append(ir.Constant("alpha", p.alpha, "real", o("alpha")))
-    if p.has_term("density_diffusion"):
-        constants.append(ir.Constant("diffusion_coeff", 2.0 * p.delta * h * p.sound_speed, "real",
-                                     derived(f"2*delta*h*c0 with delta = {p.delta:g}",
-                                             "delta", "smoothing_length", "sound_speed")))
-    if p.has_term("laminar_viscosity"):
-        constants.append(ir.Constant("mu", p.viscosity, "real", o("viscosity")))
-        constants.append(ir.Constant("dt_viscous", 0.125 * h * h * p.rho0 / p.viscosity, "real",
-                                     derived("viscous time-step limit 0.125 h^2/nu (Morris et al. 1997)",
-                                             "smoothing_length", "rho0", "viscosity")))
+    # The models' numbers: each parameter as written (or its default), then what each derives.
+    env: Dict[str, float] = {"h": h, "dx": dx, "rho0": p.rho0, "c0": p.sound_speed, "dim": d,
+                             "mu": p.viscosity if p.viscosity is not None else 0.0}
+    for m in p.models:
+        env.update(m.params)
+    names = {c.name for c in constants}
+    for m in p.models:
+        model = REGISTRY.get(m.family, m.name)
+        for name, value in m.params:
+            if name not in names:
+                constants.append(ir.Constant(name, value, "real", o(name)))
+                names.add(name)
+        for dc in model.derives:
+            if dc.name in names:
+                continue
+            value = dc.compute(env)
+            constants.append(ir.Constant(dc.name, int(value) if dc.kind == "int" else value, dc.kind,
+                                         derived(_with_values(dc.text, model, m), *dc.inputs)))
+            names.add(dc.name)
     return program.replace(constants=tuple(constants))
+
+
+def _with_values(text: str, model, m: ir.ModelUse) -> str:
+    """A derived constant's comment, with the values of the model's parameters it comes from."""
+    named = [f"{name} = {value:g}" for name, value in m.params
+             if any(dc.text == text and name in dc.inputs for dc in model.derives)]
+    return f"{text} with {', '.join(named)}" if named else text
 
 
 def _divide(a: float, b: float) -> float:
@@ -115,14 +145,15 @@ def count_particles(program: ir.Program) -> ir.Program:
     fluid = sum(lattice.count(s, p.spacing, p.layers) for s in p.sources if s.role == "fluid")
     walls = tuple((s.region, lattice.count(s, p.spacing, p.layers))
                   for s in p.sources if s.role == "wall")
-    cells = lattice.cells(p.domain_lo, p.domain_hi, 2.0 * p.smoothing_length)
+    cells = lattice.cells(p.domain_lo, p.domain_hi, support_radius(p))
     snapshots = math.ceil(_divide(p.end_time, p.output_every) - 1e-9) + 1.0 \
         if math.isfinite(_divide(p.end_time, p.output_every)) else math.inf
-    dt = p.cfl * _divide(p.smoothing_length, p.sound_speed)
+    cfl = p.param("cfl") if "cfl" in {n for m in p.models for n, _ in m.params} else 1.0
+    dt = cfl * _divide(p.smoothing_length, p.sound_speed)
     g = max(abs(x) for x in p.gravity)
     if g > 0:
-        dt = min(dt, p.cfl * math.sqrt(_divide(p.smoothing_length, g)))
-    if p.viscosity:
+        dt = min(dt, cfl * math.sqrt(_divide(p.smoothing_length, g)))
+    if p.viscosity and p.uses("viscosity", "laminar"):
         dt = min(dt, _divide(0.125 * p.smoothing_length * p.smoothing_length * p.rho0,
                              p.viscosity))
     steps = _divide(p.end_time, dt)

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from .. import ir
+from ..models import REGISTRY
+from ..models.eos import p_rho2_at_guard
 from . import lattice
 from ..diagnostics import DiagnosticSink, Note, Span
 from ..limits import HARD_MAX_CELLS, HARD_MAX_PARTICLES, MAX_SNAPSHOTS, MAX_STEPS, Limits
@@ -66,51 +68,36 @@ def _ratio(a: float, b: float) -> float:
         return math.inf if a != 0 else math.nan
 
 
-# What the runtime computes from the constants when the solver is compiled, in the order of the
-# C++ operations (so Python's double arithmetic gives the same result as the compiler's):
-# (name, description, formula of the constants, dimension and kernel, the constants it uses).
-_PI = math.pi
+# What the runtime computes from the constants when the solver is compiled, beyond what each
+# model declares itself (models/registry.py, `Runtime`), in the order of the C++ operations (so
+# Python's double arithmetic gives the same result as the compiler's): (description, formula of
+# the constants, dimension and the program's models, the constants it uses).
+_Formula = Callable[[Dict[str, object], int, "_Models"], float]
 
 
-def _normalisation(h: float, dim: int, kernel: str) -> float:
-    """`normalisation(h)` of include/mdsl/models/Kernel_*.hpp."""
-    if kernel == "wendland_c2":
-        return _ratio(7.0, 4.0 * _PI * h * h) if dim == 2 else _ratio(21.0, 16.0 * _PI * h * h * h)
-    return _ratio(10.0, 7.0 * _PI * h * h) if dim == 2 else _ratio(1.0, _PI * h * h * h)
+@dataclass(frozen=True)
+class _Models:
+    kernel: object     # models.registry.Model
+    eos: object
 
 
-def _gradient_factor(h: float, dim: int, kernel: str) -> float:
-    """`f_coef_` of the kernels: -5 alpha/h^2 (Wendland), sigma/h^2 (cubic spline)."""
-    scale = -5.0 if kernel == "wendland_c2" else 1.0
-    return _ratio(scale * _normalisation(h, dim, kernel), h * h)
+def _pair_acceleration_at_guard(c, d: int, m: _Models) -> float:
+    """What every step computes at the edge of the density guard (rho = 2 rho0), in the order of
+    the rates: mass * p/rho^2 * |F| * r, with the largest |F| and r = h."""
+    p_rho2 = p_rho2_at_guard(m.eos.pressure_at_guard(c), c)
+    return c["mass"] * p_rho2 * abs(m.kernel.peak_gradient(c["h"], d)) * c["h"]
 
 
-_Formula = Callable[[Dict[str, object], int, str], float]
-_RUNTIME: Tuple[Tuple[str, _Formula, Tuple[str, ...]], ...] = (
-    ("h^2 in the kernel constants", lambda c, d, k: c["h"] * c["h"], ("h",)),
-    ("h^3 in the kernel constants", lambda c, d, k: c["h"] * c["h"] * c["h"] if d == 3 else 1.0,
-     ("h",)),
-    ("1/h in the kernel", lambda c, d, k: _ratio(1.0, c["h"]), ("h",)),
-    ("the kernel normalisation", lambda c, d, k: _normalisation(c["h"], d, k), ("h",)),
-    ("the kernel gradient factor (normalisation/h^2)",
-     lambda c, d, k: _gradient_factor(c["h"], d, k), ("h",)),
-    ("support2 = support^2, the squared neighbour radius",
-     lambda c, d, k: c["support"] * c["support"], ("support",)),
-    ("the equation of state's B = rho0*c0*c0/7",
-     lambda c, d, k: c["rho0"] * c["c0"] * c["c0"] / 7.0, ("rho0", "c0")),
-    # What every step computes, at the edge of the density guard (rho = 2 rho0: p = 127 B),
-    # in the order of compute_rates: p * (1/rho) * (1/rho), then mass * that * F * r.
-    ("the pressure term p/rho^2 at the guard's limit rho = 2 rho0",
-     lambda c, d, k: _p_rho2_at_guard(c), ("tait_B", "rho0")),
-    ("the pressure acceleration of one pair at the guard's limit (mass p/rho^2 F h)",
-     lambda c, d, k: c["mass"] * _p_rho2_at_guard(c) * abs(_gradient_factor(c["h"], d, k))
-     * c["h"], ("mass", "tait_B", "rho0", "h")),
-)
-
-
-def _p_rho2_at_guard(c) -> float:
-    inv = _ratio(1.0, 2.0 * c["rho0"])
-    return 127.0 * c["tait_B"] * inv * inv
+def _generic_runtime(m: _Models) -> List[Tuple[str, _Formula, Tuple[str, ...]]]:
+    eos = ("rho0",) + tuple(d.name for d in m.eos.derives)   # what its pressure is computed from
+    return [
+        ("support2 = support^2, the squared neighbour radius",
+         lambda c, d, m: c["support"] * c["support"], ("support",)),
+        ("the pressure term p/rho^2 at the guard's limit rho = 2 rho0",
+         lambda c, d, m: p_rho2_at_guard(m.eos.pressure_at_guard(c), c), eos),
+        ("the pressure acceleration of one pair at the guard's limit (mass p/rho^2 F h)",
+         _pair_acceleration_at_guard, ("mass", "h") + eos),
+    ]
 
 
 @dataclass(frozen=True)
@@ -175,11 +162,16 @@ def _numbers(program: ir.Program, real: Real) -> List[_Problem]:
     if out:
         return out
     origins = {c.name: c.origin for c in program.constants}
-    for what, formula, uses in _RUNTIME:
+    chosen = [REGISTRY.get(m.family, m.name) for m in program.models]
+    models = _Models(REGISTRY.get("kernel", program.model("kernel").name),
+                     REGISTRY.get("eos", program.model("eos").name))
+    runtime = [(r.what, (lambda r: lambda c, d, m: r.compute(c, d))(r), r.uses)
+               for model in chosen for r in model.runtime] + _generic_runtime(models)
+    for what, formula, uses in runtime:
         if not all(u in values for u in uses):
             continue
         try:
-            x = formula(values, program.dim, program.kernel)
+            x = formula(values, program.dim, models)
         except OverflowError:
             x = math.inf
         why = _range_problem(what, x, real, False)

@@ -6,6 +6,8 @@
 // build without OpenMP sees no unknown pragmas at all.
 #pragma once
 
+#include <limits>
+
 #if defined(_OPENMP)
 #include <omp.h>
 #endif
@@ -22,6 +24,9 @@
 
 namespace mdsl {
 using real = MDSL_REAL;
+// A limit a scene does not have (a model constructor's optional argument), e.g. the viscous
+// time-step limit of an inviscid scene.
+inline constexpr real no_limit = std::numeric_limits<real>::infinity();
 }  // namespace mdsl
 
 // ---------------------------------------------------------------------------------------------

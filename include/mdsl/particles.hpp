@@ -19,21 +19,25 @@ enum class Kind : std::uint8_t { fluid = 0, boundary = 1 };
 
 template <int Dim>
 struct Particles {
-    // State, permuted with the particles.
+    // State, permuted with the particles. The rates are evaluated at this state: inside a step
+    // the integrator moves it to where its scheme evaluates them.
     std::array<std::vector<real>, Dim> pos;       // position
-    std::array<std::vector<real>, Dim> vel;       // velocity (v^n, or v^{n+1/2} inside a step)
-    std::vector<real> rho;                        // density (rho^n, or rho^{n+1/2} inside a step)
-    std::array<std::vector<real>, Dim> vel_eval;  // velocity where the rates are evaluated
-    std::vector<real> rho_eval;                   // density where the rates are evaluated
+    std::array<std::vector<real>, Dim> vel;       // velocity
+    std::vector<real> rho;                        // density
     std::vector<std::uint32_t> id;                // stable identity: fluid first, then walls
     std::vector<std::uint8_t> kind;               // Kind as a byte, for the snapshots
+    // The state at the start of the step, for schemes that go back to it and for the wall
+    // crossing test; permuted with the particles where it is in use (empty otherwise).
+    std::array<std::vector<real>, Dim> pos_start;
+    std::array<std::vector<real>, Dim> vel_start;
+    std::vector<real> rho_start;
 
     // Rates and per-particle terms, recomputed every step in the current order.
     std::array<std::vector<real>, Dim> acc;       // dv/dt
     std::vector<real> drho;                       // drho/dt
-    std::vector<real> pressure;                   // p(rho_eval)
-    std::vector<real> p_rho2;                     // p / rho_eval^2, used by every pair
-    std::vector<real> inv_rho;                    // 1 / rho_eval, so pairs multiply, not divide
+    std::vector<real> pressure;                   // p(rho), from the equation of state
+    std::vector<real> p_rho2;                     // p / rho^2, used by every pair
+    std::vector<real> inv_rho;                    // 1 / rho, so pairs multiply, not divide
     std::vector<real> sound;                      // local speed of sound
     std::vector<real> approach;                   // max_j h |v_ij . r_ij| / (r^2 + eta^2), for the CFL
 
@@ -43,10 +47,8 @@ struct Particles {
         for (int d = 0; d < Dim; ++d) {
             pos[d].push_back(p[d]);
             vel[d].push_back(real(0));
-            vel_eval[d].push_back(real(0));
         }
         rho.push_back(density);
-        rho_eval.push_back(density);
         id.push_back(static_cast<std::uint32_t>(id.size()));
         kind.push_back(static_cast<std::uint8_t>(k));
     }
@@ -69,13 +71,24 @@ struct Particles {
         for (int d = 0; d < Dim; ++d) {
             permute(pos[d], order, n_keep);
             permute(vel[d], order, n_keep);
-            permute(vel_eval[d], order, n_keep);
+            if (!pos_start[d].empty()) permute(pos_start[d], order, n_keep);
+            if (!vel_start[d].empty()) permute(vel_start[d], order, n_keep);
         }
         permute(rho, order, n_keep);
-        permute(rho_eval, order, n_keep);
+        if (!rho_start.empty()) permute(rho_start, order, n_keep);
         permute(id, order, n_keep);
         permute(kind, order, n_keep);
         if (acc[0].size() != n_keep) resize_rates();
+    }
+
+    // Copies the state into the start-of-step arrays (positions always; velocities and densities
+    // when `all`, for schemes that go back to them).
+    void save_start(bool all) {
+        for (int d = 0; d < Dim; ++d) {
+            pos_start[d] = pos[d];
+            if (all) vel_start[d] = vel[d];
+        }
+        if (all) rho_start = rho;
     }
 
 private:

@@ -37,21 +37,6 @@ constexpr int exit_error = 1;     // a usage error, an output that could not be 
 constexpr int exit_unstable = 3;  // the guard stopped the run (or its time step collapsed)
 constexpr int exit_start = 4;     // the start state fails the guard: a problem of the scene
 
-// What the second kick of a step found, for the time-step control and the guard.
-struct StepSummary {
-    real dt_next = 0;
-    TimeStepLimits limits;  // the limits dt_next is the smallest of, for the time-step guard's message
-    real max_speed = 0;
-    bool unhealthy = false;  // some fluid particle failed `healthy`
-};
-
-// The guard: a fluid particle is healthy while its values are finite and its density stays within
-// [0.5, 2] rho0. Outside that range the weakly-compressible model no longer describes water (a
-// density error of 1% is the design point), so the run is stopped rather than continued.
-inline bool healthy(real density_ratio, real finite_check) {
-    return density_ratio >= real(0.5) && density_ratio <= real(2) && std::isfinite(finite_check);
-}
-
 struct UnhealthyParticle {
     std::uint32_t id = 0;
     real density = 0;

@@ -19,13 +19,17 @@
 // is half the largest, 8.9e-5 s).
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
 
 #include "mdsl/config.hpp"
+#include "mdsl/particles.hpp"
 
 namespace mdsl {
 
@@ -54,6 +58,58 @@ struct TimeStepLimits {
     }
     real value(Which w) const { return w == Which::force ? force : w == Which::acoustic ? acoustic : viscous; }
 };
+
+// What a step ends with, for the time-step control and the guard.
+struct StepSummary {
+    real dt_next = 0;
+    TimeStepLimits limits;  // the limits dt_next is the smallest of, for the time-step guard's message
+    real max_speed = 0;
+    bool unhealthy = false;  // some fluid particle failed `healthy`
+};
+
+// The guard: a fluid particle is healthy while its values are finite and its density stays within
+// [0.5, 2] rho0. Outside that range the weakly-compressible model no longer describes water (a
+// density error of 1% is the design point), so the run is stopped rather than continued.
+inline bool healthy(real density_ratio, real finite_check) {
+    return density_ratio >= real(0.5) && density_ratio <= real(2) && std::isfinite(finite_check);
+}
+
+// The extremes of the fluid at the end of a step: what the time-step rules read, and the guard.
+struct StepMaxima {
+    real acc = 0;       // max |a|
+    real speed = 0;     // max |v|
+    real sound = 0;     // max c
+    real approach = 0;  // max_ij |mu_ij|
+    bool unhealthy = false;
+};
+
+template <int Dim>
+StepMaxima measure(const Particles<Dim>& ps, real rho0) {
+    const std::int64_t n = static_cast<std::int64_t>(ps.size());
+    const std::uint8_t* MDSL_RESTRICT kind = ps.kind.data();
+    const real* MDSL_RESTRICT rho = ps.rho.data();
+    const real* MDSL_RESTRICT sound = ps.sound.data();
+    const real* MDSL_RESTRICT approach = ps.approach.data();
+    std::array<const real*, Dim> a, v;
+    for (int d = 0; d < Dim; ++d) a[d] = ps.acc[d].data(), v[d] = ps.vel[d].data();
+    real acc2_max = 0, speed2_max = 0, sound_max = 0, approach_max = 0;
+    real unhealthy = 0;  // 1 once any fluid particle fails the guard
+    MDSL_OMP_PARALLEL_FOR_REDUCE_MAX(acc2_max, speed2_max, sound_max, approach_max, unhealthy)
+    for (std::int64_t i = 0; i < n; ++i) {
+        if (kind[i] != static_cast<std::uint8_t>(Kind::fluid)) continue;
+        real acc2 = 0, speed2 = 0;
+        for (int d = 0; d < Dim; ++d) {
+            acc2 += a[d][i] * a[d][i];
+            speed2 += v[d][i] * v[d][i];
+        }
+        acc2_max = std::max(acc2_max, acc2);
+        speed2_max = std::max(speed2_max, speed2);
+        sound_max = std::max(sound_max, sound[i]);
+        approach_max = std::max(approach_max, approach[i]);
+        if (!healthy(rho[i] / rho0, acc2 + speed2)) unhealthy = 1;
+    }
+    return StepMaxima{std::sqrt(acc2_max), std::sqrt(speed2_max), sound_max, approach_max, unhealthy > 0};
+}
 
 class TimeStepGuard {
 public:

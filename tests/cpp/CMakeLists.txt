@@ -15,6 +15,7 @@ set(MDSL_TEST_SOURCES
   test_config.cpp
   test_models.cpp
   test_solver_support.cpp
+  test_sweep.cpp
   test_threads.cpp
   test_output_paths.cpp
   test_run_guards.cpp)
@@ -30,7 +31,8 @@ catch_discover_tests(mdsl_tests TEST_PREFIX "double.")
 # The same numerical and I/O tests with mdsl::real = float: the runtime must compile, keep its
 # accuracy within float's precision, and still write double on disk.
 add_executable(mdsl_tests_float
-  main.cpp test_kernels.cpp test_eos.cpp test_neighbour_grid.cpp test_geometry.cpp test_hdf5_snapshots.cpp)
+  main.cpp test_kernels.cpp test_eos.cpp test_neighbour_grid.cpp test_geometry.cpp test_hdf5_snapshots.cpp
+  test_sweep.cpp)
 target_link_libraries(mdsl_tests_float PRIVATE mdsl::runtime Catch2::Catch2)
 target_compile_definitions(mdsl_tests_float PRIVATE MDSL_REAL=float)
 target_compile_options(mdsl_tests_float PRIVATE ${MDSL_TEST_WARNINGS})

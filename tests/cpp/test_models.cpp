@@ -7,10 +7,13 @@
 #include <functional>
 
 #include "mdsl/models/ArtificialViscosity_Monaghan1992.hpp"
+#include "mdsl/models/Continuity_Monaghan1992.hpp"
+#include "mdsl/models/Pressure_Monaghan1992.hpp"
 #include "mdsl/models/DensityDiffusion_Molteni2009.hpp"
 #include "mdsl/models/PairApproach_Monaghan1992.hpp"
 #include "mdsl/models/Kernel_Wendland1995.hpp"
 #include "mdsl/models/Viscosity_Morris1997.hpp"
+#include "test_support.hpp"
 
 using mdsl::real;
 
@@ -109,4 +112,59 @@ TEST_CASE("Monaghan (1992) artificial viscosity acts only on approaching pairs",
     // Pi = -alpha c mu / rho with mu = h v.r / (r^2 + eta^2).
     const double mu = h * (-0.5 * dx) / (dx * dx + eta2);
     CHECK(double(approaching) == Approx(-0.1 * 40 * mu / 1000).epsilon(1e-5));
+}
+
+// The pair interface: each model's pair() adds what its scalar formula (tested above) gives, to the
+// right accumulator, and nothing else.
+TEST_CASE("models' pair terms add their formulas through the pair context", "[models]") {
+    mdsl::Pair<2> p{};
+    p.rij = {real(0.004), real(-0.003)};
+    p.vij = {real(-0.2), real(0.5)};
+    p.r2 = real(0.004 * 0.004 + 0.003 * 0.003);
+    p.r = std::sqrt(p.r2);
+    p.F = real(-1234.5);
+    p.vdotr = p.vij[0] * p.rij[0] + p.vij[1] * p.rij[1];
+    const real eta2 = real(0.01 * h * h);
+    p.mu = mdsl::PairApproachMonaghan1992{real(h), eta2}.mu(p.vdotr, p.r2);
+    p.fluid_j = true;
+    p.rho_i = real(1002), p.rho_j = real(998);
+    p.inv_rho_i = real(1) / p.rho_i, p.inv_rho_j = real(1) / p.rho_j;
+    p.p_rho2_i = real(0.3), p.p_rho2_j = real(0.2);
+    p.c_i = real(40), p.c_j = real(41);
+    p.m_j = real(0.1);
+    const double tol = mdsl_test::real_is_float ? 1e-5 : 1e-12;
+
+    mdsl::Rates<2> r;
+    mdsl::ContinuityMonaghan1992{}.pair(p, r);
+    CHECK(double(r.drho) == Approx(double(p.m_j * p.F * p.vdotr)).epsilon(tol));
+    CHECK(r.acc[0] == 0);
+
+    const mdsl::DensityDiffusionMolteni2009 diffusion{real(0.5), eta2};
+    mdsl::Rates<2> d;
+    diffusion.pair(p, d);
+    CHECK(double(d.drho) == Approx(double(diffusion.rate(p.rho_i, p.rho_j, p.m_j * p.inv_rho_j, p.F, p.r2))).epsilon(tol));
+    p.fluid_j = false;  // a wall neighbour: no diffusion
+    mdsl::Rates<2> w;
+    diffusion.pair(p, w);
+    CHECK(w.drho == 0);
+    p.fluid_j = true;
+
+    mdsl::Rates<2> pr;
+    mdsl::PressureGradientMonaghan1992{}.pair(p, pr);
+    for (int d2 = 0; d2 < 2; ++d2)
+        CHECK(double(pr.acc[d2]) == Approx(double(-p.m_j * (p.p_rho2_i + p.p_rho2_j) * p.F * p.rij[d2])).epsilon(tol));
+    CHECK(pr.drho == 0);
+
+    const mdsl::ArtificialViscosityMonaghan1992 av{real(0.05)};
+    mdsl::Rates<2> a;
+    av.pair(p, a);
+    const real pi = av.pi(p.mu, real(0.5) * (p.c_i + p.c_j), real(0.5) * (p.rho_i + p.rho_j));
+    REQUIRE(p.mu < 0);  // the pair approaches, so Pi is not zero
+    for (int d2 = 0; d2 < 2; ++d2) CHECK(double(a.acc[d2]) == Approx(double(-p.m_j * pi * p.F * p.rij[d2])).epsilon(tol));
+
+    const mdsl::LaminarViscosityMorris1997 visc{real(1e-3), eta2};
+    mdsl::Rates<2> v;
+    visc.pair(p, v);
+    const real s = visc.factor(p.m_j, p.F, p.r2, p.inv_rho_i, p.inv_rho_j);
+    for (int d2 = 0; d2 < 2; ++d2) CHECK(double(v.acc[d2]) == Approx(double(s * p.vij[d2])).epsilon(tol));
 }

@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Optional
 
 import pytest
 
@@ -29,15 +30,16 @@ class Solver:
     def __init__(self, exe: Path):
         self.exe = exe
 
-    def run(self, *args: str, cwd: Path, expect: int = 0) -> subprocess.CompletedProcess:
+    def run(self, *args: str, cwd: Path, expect: Optional[int] = 0) -> subprocess.CompletedProcess:
+        """Run the solver; `expect` is the exit status it must give (None: any)."""
         result = subprocess.run([str(self.exe), *map(str, args)], cwd=cwd, capture_output=True,
                                 text=True, timeout=600)
-        if result.returncode != expect:
+        if expect is not None and result.returncode != expect:
             raise AssertionError(f"{self.exe.name} {' '.join(map(str, args))} exited "
                                  f"{result.returncode}, expected {expect}:\n{result.stderr[-4000:]}")
         return result
 
-    def run_with_stats(self, tmp: Path, *args: str, expect: int = 0):
+    def run_with_stats(self, tmp: Path, *args: str, expect: Optional[int] = 0):
         stats = tmp / "stats.json"
         result = self.run(*args, "--stats", stats, "--quiet", cwd=tmp, expect=expect)
         return result, json.loads(stats.read_text())
@@ -55,5 +57,24 @@ def build_solver(tmp_path_factory):
             mdslc(scene, "--emit", "exe", "-o", exe, check=True)
             cache[scene] = Solver(exe)
         return cache[scene]
+
+    return build
+
+
+@pytest.fixture(scope="session")
+def build_scene(tmp_path_factory):
+    """build_scene(text, name) -> Solver: a scene given as text (a variant of a scene file),
+    compiled once per session and name."""
+    cache = {}
+    scenes = tmp_path_factory.mktemp("scene_variants")
+
+    def build(text: str, name: str) -> Solver:
+        if name not in cache:
+            scene = scenes / f"{name}.mdsl"
+            scene.write_text(text)
+            exe = scenes / name
+            mdslc(scene, "--emit", "exe", "-o", exe, check=True)
+            cache[name] = Solver(exe)
+        return cache[name]
 
     return build

@@ -125,15 +125,21 @@ def test_every_default():
     dx = 0.02 / 1.3
     assert scene.fluid.viscosity is None                # inviscid
     assert scene.gravity.value == 0 and scene.gravity.is_default
-    assert scene.alpha.value == 0.01 and scene.alpha.is_default
-    assert scene.delta.value == 0.1 and scene.delta.is_default
-    assert scene.cfl.value == 0.2 and scene.cfl.is_default
+    # Every family gets its default model, each parameter its default value.
+    assert [(m.family, m.name) for m in scene.models] == [
+        ("kernel", "wendland_c2"), ("density", "molteni2009"), ("eos", "tait"),
+        ("momentum", "symmetric"), ("viscosity", "artificial"), ("wall", "dbc"),
+        ("integrator", "position_verlet"), ("timestep", "cfl")]
+    assert all(m.span is None for m in scene.models)
+    params = {name: v for m in scene.models for name, v in m.params}
+    assert params["alpha"].value == 0.01 and params["alpha"].is_default
+    assert params["delta"].value == 0.1 and params["delta"].is_default
+    assert params["cfl"].value == 0.2 and params["cfl"].is_default
     assert scene.layers.value == 3 and scene.layers.is_default
     assert scene.end_time.value == 1.0 and scene.end_time.is_default
     assert scene.output_every.value == pytest.approx(0.02)
     assert scene.output_every.note == "end_time/50"
     assert scene.spacing.value == pytest.approx(dx)
-    assert scene.kernel == "wendland_c2"
     assert scene.walls == ()
     pad = 0.04 + 3 * dx
     assert scene.domain.lo == pytest.approx((-pad, -pad))
@@ -161,8 +167,12 @@ def test_written_values_replace_the_defaults():
     assert scene.spacing.value == 0.01 and not scene.spacing.is_default
     assert scene.sound_speed.value == 20
     assert (scene.end_time.value, scene.output_every.value) == (3, 0.1)
-    assert scene.kernel == "cubic_spline"
-    assert (scene.alpha.value, scene.delta.value, scene.cfl.value) == (0.05, 0, 1)
+    assert scene.model("kernel").name == "cubic_spline" and scene.model("kernel").span is not None
+    # With \viscosity the laminar term joins the artificial viscosity.
+    assert [m.name for m in scene.models_of("viscosity")] == ["artificial", "laminar"]
+    params = {name: v for m in scene.models for name, v in m.params}
+    assert (params["alpha"].value, params["delta"].value, params["cfl"].value) == (0.05, 0, 1)
+    assert not params["alpha"].is_default
     assert scene.layers.value == 2
     assert scene.domain == Box((-1.0, -1.0), (2.0, 2.0))
 
@@ -331,7 +341,7 @@ def test_unused_region_warns_but_compiles():
      "parameter 'alpha' must be 0 or more, found -1", 10, 19),
     ("\\soundspeed{20}", "\\soundspeed{20}\n\\output{-1}",
      "the output interval must be greater than 0, found -1", 10, 9),
-    ("\\soundspeed{20}", "\\soundspeed{20}\n\\kernel{poly6}", "unknown kernel 'poly6'", 10, 9),
+    ("\\soundspeed{20}", "\\soundspeed{20}\n\\kernel{poly6}", "unknown kernel model 'poly6'", 10, 9),
     ("\\soundspeed{20}\n", "", "no '\\soundspeed' and no gravity: the speed of sound cannot "
      "be derived", 6, 1),
     ("\\soundspeed{20}", "\\parameter{g}{0}", "no '\\soundspeed' and no gravity: the speed of "

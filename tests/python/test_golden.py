@@ -124,7 +124,7 @@ def test_no_comment_of_a_constant_is_a_tautology(scene):
             what, command, parameter = default.groups()
             assert command in _check._COMMANDS, comment
             if parameter:
-                assert parameter in _check._PARAMETERS, comment
+                assert _check._parameter_rule(parameter) is not None, comment
             if re.fullmatch(r"[0-9.e+-]+", what):
                 assert float(what) == float(value), (name, comment)
         else:
@@ -137,9 +137,9 @@ def test_model_no_more_than_the_scene_needs():
     # Viscosity code only where the scene has \viscosity.
     assert "laminar_viscosity" in viscous and "Viscosity_Morris1997" in viscous
     assert "laminar_viscosity" not in inviscid and "Viscosity_Morris1997" not in inviscid
-    # 2D code for a 2D scene: no z coordinate anywhere in the loops.
-    assert "constexpr int dim = 2;" in inviscid and "const real zi" not in inviscid
-    assert "constexpr int dim = 3;" in three_d and "const real zi" in three_d
+    # 2D code for a 2D scene: every loop and pair context is instantiated for the scene's dim.
+    assert "constexpr int dim = 2;" in inviscid and "constexpr int dim = 3;" in three_d
+    assert "mdsl::Pair<dim>" in inviscid and "std::array<real, 3>" not in inviscid
     # Scene numbers are folded in as constexpr.
     assert "constexpr real h = 0.02;" in viscous
     assert "constexpr real rho0 = 1000.0;" in viscous
@@ -168,8 +168,9 @@ def test_pair_loop_calls_the_tested_mu():
     text = (REPO / CASES["seed_dam_break"]).read_text()
     without_av, _ = pipeline.compile_to_cpp(text + "\\parameter{alpha}{0}\n", "s.mdsl")
     for cpp in (generate(CASES["dam_break"]), generate(CASES["column_3d"]), without_av):
-        assert "const real mu_ij = pair_approach.mu(vdotr, r2);" in cpp
+        assert "p.mu = pair_approach.mu(p.vdotr, r2);" in cpp
         assert "constexpr mdsl::PairApproachMonaghan1992 pair_approach{h, eta2};" in cpp
         assert "/ (r2 + eta2)" not in cpp  # no inline copy of the formula
-    assert "artificial_viscosity.pi(mu_ij" in generate(CASES["dam_break"])
+    # The artificial viscosity reads p.mu (ArtificialViscosity_Monaghan1992.hpp: pi(p.mu, ...)).
+    assert "artificial_viscosity.pair(p, s);" in generate(CASES["dam_break"])
     assert "artificial_viscosity" not in without_av

@@ -34,19 +34,27 @@ def test_seed_program_values():
     assert p.constant("tait_B").value == pytest.approx(1000 * p.sound_speed ** 2 / 7)
 
 
+def models_of(p: ir.Program):
+    return [(m.family, m.name) for m in p.models]
+
+
 def test_inviscid_scene_has_no_viscous_term():
     p = program_of(SEED.replace("\\viscosity{0.001}     # Pa.s\n", ""))
-    assert not p.has_term("laminar_viscosity")
-    assert "mu" not in {c.name for c in p.constants}
-    assert p.has_term("artificial_viscosity") and p.has_term("gravity")
+    assert not p.uses("viscosity", "laminar")
+    assert {"mu", "dt_viscous"}.isdisjoint(c.name for c in p.constants)
+    assert p.uses("viscosity", "artificial") and p.has_gravity
 
 
-def test_zero_coefficients_prune_their_terms():
-    text = SEED + "\\parameter{alpha}{0}\n\\parameter{delta}{0}\n"
-    p = program_of(text)
-    assert not p.has_term("artificial_viscosity") and not p.has_term("density_diffusion")
-    assert {t.name for t in p.terms} == {"continuity", "pressure_gradient", "laminar_viscosity",
-                                          "gravity"}
+def test_zero_coefficients_prune_their_models():
+    """alpha = 0 drops the artificial viscosity; delta = 0 makes Molteni's model the plain
+    continuity equation (and their constants go with them)."""
+    p = program_of(SEED + "\\parameter{alpha}{0}\n\\parameter{delta}{0}\n")
+    assert models_of(p) == [("kernel", "wendland_c2"), ("density", "continuity"), ("eos", "tait"),
+                            ("momentum", "symmetric"), ("viscosity", "laminar"), ("wall", "dbc"),
+                            ("integrator", "position_verlet"), ("timestep", "cfl")]
+    names = {c.name for c in p.constants}
+    assert {"alpha", "delta", "diffusion_coeff"}.isdisjoint(names) and "mu" in names
+    assert "delta = 0" in p.model("density").origin.text
 
 
 # --- frozen IR, pure passes -----------------------------------------------------------------
@@ -122,7 +130,7 @@ def test_the_purity_checks_catch_impure_passes():
     (run_pass, program), *_ = lowered(EXAMPLES / "seed_dam_break.mdsl")
 
     def mutates_its_input(p):
-        object.__setattr__(p, "terms", p.terms[:1])    # what frozen=True does not prevent
+        object.__setattr__(p, "models", p.models[:1])    # what frozen=True does not prevent
         return p
     assert "changed its input" in purity_problems(mutates_its_input, program)
 
@@ -135,7 +143,7 @@ def test_the_purity_checks_catch_impure_passes():
     assert "gave another output the second time" in purity_problems(not_deterministic, program)
 
     def returns_a_list(p):
-        return p.replace(terms=list(p.terms))
+        return p.replace(models=list(p.models))
     assert any("list is mutable" in x for x in purity_problems(returns_a_list, program))
     assert purity_problems(run_pass, program) == []
 
@@ -156,9 +164,12 @@ def test_emit_ir_is_json_with_the_scene_values(tmp_path):
     assert data["name"] == "dam_break" and data["dim"] == 2
     names = [c["name"] for c in data["constants"]]
     assert "h" in names and "mass" in names
-    assert [t["name"] for t in data["terms"]] == ["continuity", "density_diffusion",
-                                                  "pressure_gradient", "artificial_viscosity",
-                                                  "laminar_viscosity", "gravity"]
+    assert [[m["family"], m["name"]] for m in data["models"]] == [
+        ["kernel", "wendland_c2"], ["density", "molteni2009"], ["eos", "tait"],
+        ["momentum", "symmetric"], ["viscosity", "artificial"], ["viscosity", "laminar"],
+        ["wall", "dbc"], ["integrator", "position_verlet"], ["timestep", "cfl"]]
+    molteni = data["models"][1]
+    assert molteni["params"] == [["delta", 0.1]]
 
 
 def test_every_wall_lowers_to_its_penetration_check():

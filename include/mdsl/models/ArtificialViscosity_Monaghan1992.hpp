@@ -8,6 +8,7 @@
 // condition needs mu_ij for every pair too, so the solver computes it once and passes it here).
 // It enters the momentum equation beside the pressure term: dv_i/dt -= sum_j m_j Pi_ij grad_i W_ij.
 #include "../config.hpp"
+#include "../pair.hpp"
 
 namespace mdsl {
 
@@ -18,6 +19,14 @@ struct ArtificialViscosityMonaghan1992 {
     // pairs (mu_ij >= 0).
     real pi(real mu_ij, real c_mean, real rho_mean) const {
         return mu_ij < real(0) ? -alpha * c_mean * mu_ij / rho_mean : real(0);
+    }
+
+    // The pair's term: dv_i/dt -= m_j Pi_ij F r_ij, with the means of the pair's sound speeds and
+    // densities.
+    template <int Dim>
+    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
+        const real scale = -p.m_j * pi(p.mu, real(0.5) * (p.c_i + p.c_j), real(0.5) * (p.rho_i + p.rho_j)) * p.F;
+        for (int d = 0; d < Dim; ++d) out.acc[d] += scale * p.rij[d];
     }
 };
 

@@ -10,6 +10,7 @@
 // rho_i when its neighbour is denser, smoothing the spurious pressure noise of plain WCSPH.
 // Applied between fluid particles only (boundary particles keep their own continuity update).
 #include "../config.hpp"
+#include "../pair.hpp"
 
 namespace mdsl {
 
@@ -19,6 +20,12 @@ struct DensityDiffusionMolteni2009 {
 
     real rate(real rho_i, real rho_j, real volume_j, real F, real r2) const {
         return coeff * (rho_j - rho_i) * (-F * r2 / (r2 + eta2)) * volume_j;
+    }
+
+    // Between fluid particles only: a wall particle's density is the wall model's business.
+    template <int Dim>
+    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
+        if (p.fluid_j) out.drho += rate(p.rho_i, p.rho_j, p.m_j * p.inv_rho_j, p.F, p.r2);
     }
 };
 

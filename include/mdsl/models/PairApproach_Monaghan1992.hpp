@@ -8,8 +8,9 @@
 // that it stays finite for close pairs. It is negative for approaching pairs. Two things use it:
 // the artificial viscosity Pi_ij of the same paper (ArtificialViscosity_Monaghan1992.hpp) and the
 // time-step condition of Monaghan & Kos (1999), h / (c + max_j |mu_ij|), which every scene needs,
-// with or without artificial viscosity. The generated pair loop calls mu() once per pair and hands
-// the result to both, so the function tested in tests/cpp/test_models.cpp is the one that runs.
+// with or without artificial viscosity. The generated code calls mu() once per pair, into the
+// pair context (Pair::mu) that both read, so the function tested in tests/cpp/test_models.cpp is
+// the one that runs.
 //
 // Bound: r / (r^2 + eta^2) is largest at r = eta, so |mu_ij| <= h |v_ij| / (2 eta); with the
 // solver's eta^2 = 0.01 h^2 that is 5 |v_ij|.

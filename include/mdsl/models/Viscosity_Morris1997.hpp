@@ -8,6 +8,7 @@
 // s = 2 mu m_j F r^2 / (rho_i rho_j (r^2 + eta^2)); F < 0 makes it damp relative motion.
 // The solver passes 1/rho, computed once per particle per step.
 #include "../config.hpp"
+#include "../pair.hpp"
 
 namespace mdsl {
 
@@ -18,6 +19,12 @@ struct LaminarViscosityMorris1997 {
     // Factor s of v_ij for one pair (mass m_j, kernel factor F, distance^2 r2).
     real factor(real mass_j, real F, real r2, real inv_rho_i, real inv_rho_j) const {
         return real(2) * mu * mass_j * F * r2 * inv_rho_i * inv_rho_j / (r2 + eta2);
+    }
+
+    template <int Dim>
+    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
+        const real s = factor(p.m_j, p.F, p.r2, p.inv_rho_i, p.inv_rho_j);
+        for (int d = 0; d < Dim; ++d) out.acc[d] += s * p.vij[d];
     }
 };
 

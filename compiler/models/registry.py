@@ -1,0 +1,170 @@
+"""The model registry: every part of the method a scene can choose, as data.
+
+A `Model` is one entry: the name a scene uses (`\\model{density}{molteni2009}`), its family, the
+paper it comes from, its parameters (units, defaults, valid ranges, checked with diagnostics like
+every other number of a scene), the constants it derives, and its C++ pieces: the header named
+after the paper (`include/mdsl/models/Family_AuthorYear.hpp`), the type, and the role each piece
+plays in the generated solver. The front end checks choices and parameters against it, the
+lowering records the choices in the IR, the passes fold each model's constants, and codegen
+declares the chosen models and calls them; the templates only lay out the loops.
+
+Adding a model is one header, one entry in the family's module (`kernels.py`, `density.py`, ...)
+and its tests; `docs/language.md`'s model tables are checked against this registry by a test.
+(OpenFOAM's run-time selection tables do the same at run time; here it happens when the solver
+is generated, so a solver holds the chosen models only.)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Dict, Mapping, Optional, Tuple
+
+#: The families, in the order the generated code and the documentation list them.
+FAMILIES = ("kernel", "density", "eos", "momentum", "viscosity", "wall", "integrator",
+            "timestep", "shifting")
+
+#: Families of which a scene may choose several models at once (joined by '+').
+COMBINABLE = frozenset({"viscosity"})
+
+#: Roles of a model's C++ pieces in the generated solver (see backend/codegen.py):
+#:   fluid_density  pair term of fluid rows in the density sweep (adds to drho)
+#:   wall_density   pair term of wall rows in the density sweep (the wall model's choice)
+#:   fluid_force    pair term of fluid rows in the force sweep (adds to the acceleration)
+#:   object         declared only (a kernel, an equation of state, an integrator, ...)
+ROLES = ("fluid_density", "wall_density", "fluid_force", "object")
+
+
+@dataclass(frozen=True)
+class Param:
+    """A number a scene may set with `\\parameter{name}{value}` when the model is chosen."""
+    name: str
+    unit: str              # "" for a pure number
+    default: float
+    rule: str              # a range rule of frontend/check.py: positive, nonnegative, courant, ...
+    doc: str
+
+
+#: Read-only view of the numbers a derived constant may use: the scene's (h, dx, rho0, c0, mu,
+#: dim, g) and the chosen models' parameters, by name.
+Env = Mapping[str, float]
+
+
+@dataclass(frozen=True)
+class Derived:
+    """A constant a model adds to the generated code, computed from the scene's numbers."""
+    name: str              # the C++ constexpr's name
+    kind: str              # "real" | "int"
+    text: str              # how it is derived, for the comment in the generated code
+    inputs: Tuple[str, ...]   # the scene's values it comes from (their origins point at them)
+    compute: Callable[[Env], float]
+
+
+@dataclass(frozen=True)
+class Runtime:
+    """A value a model's C++ type computes from its constants when the solver is compiled (in
+    constexpr): `ir/quantities.py` checks it is finite and normal, as it checks the constants."""
+    what: str
+    uses: Tuple[str, ...]  # the constants it is computed from
+    compute: Callable[[Mapping[str, object], int], float]   # (constants by name, dim)
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One C++ object of a model in the generated solver: `constexpr <cpp_type> <instance>{args};`
+    where each argument names a constant (a name ending in '?' may be missing: then it is
+    `mdsl::no_limit`), and the role it plays (ROLES)."""
+    instance: str
+    cpp_type: str          # may use {dim} and {integrate_density}
+    args: Tuple[str, ...] = ()
+    role: str = "object"
+
+
+@dataclass(frozen=True)
+class Model:
+    family: str
+    name: str              # as the scene writes it
+    title: str             # one line: what it does
+    paper: str             # the reference
+    header: str            # the C++ header (include path), named Family_AuthorYear.hpp
+    pieces: Tuple[Piece, ...]
+    params: Tuple[Param, ...] = ()
+    derives: Tuple[Derived, ...] = ()
+    runtime: Tuple[Runtime, ...] = ()
+    aliases: Tuple[str, ...] = ()
+    # The parameter whose value 0 switches the model off, and what it then becomes (a model of the
+    # same family; None: nothing, the model is dropped).
+    coefficient: Optional[str] = None
+    off: Optional[str] = None
+    requires_viscosity: bool = False   # needs the fluid's \viscosity{mu}
+    extra_headers: Tuple[str, ...] = ()
+    # Kernels: the support radius in units of h, and the largest |F| = |W'(r)/r| for a given h and
+    # dimension (what a pair's acceleration scales with).
+    support: float = 0.0
+    peak_gradient: Optional[Callable[[float, int], float]] = None
+    # Equations of state: the pressure at the density guard's upper limit 2 rho0, from the
+    # constants (by name).
+    pressure_at_guard: Optional[Callable[[Mapping[str, object]], float]] = None
+    # Wall models: the instances the wall rows of the density sweep call (pieces of other models).
+    wall_terms: Tuple[str, ...] = ()
+    # Density models: False when the density is computed from positions, not integrated.
+    integrates_density: bool = True
+    # Integrators: whether the scheme keeps the amplitude of undamped acoustic modes (measured by
+    # tests/python/test_integrators.py on a still tank without viscosity or diffusion).
+    neutral: bool = False
+
+    @property
+    def key(self) -> Tuple[str, str]:
+        return (self.family, self.name)
+
+    def param(self, name: str) -> Param:
+        for p in self.params:
+            if p.name == name:
+                return p
+        raise KeyError(name)
+
+
+def ratio(a: float, b: float) -> float:
+    """a/b that gives inf or nan for b = 0 instead of raising: extreme scenes are for
+    ir/quantities.py to report, not for the registry to crash on."""
+    try:
+        return a / b
+    except ZeroDivisionError:
+        return math.inf if a != 0 else math.nan
+
+
+class Registry:
+    """All models, by family and name (aliases included). Built once from the family modules;
+    never changed afterwards."""
+
+    def __init__(self, models: Tuple[Model, ...], defaults: Dict[str, str]):
+        self.models = models
+        self._by_key: Dict[Tuple[str, str], Model] = {}
+        for m in models:
+            assert m.family in FAMILIES, m
+            assert all(p.role in ROLES for p in m.pieces), m
+            for name in (m.name,) + m.aliases:
+                assert (m.family, name) not in self._by_key, f"two models named {name}"
+                self._by_key[(m.family, name)] = m
+        assert set(defaults) <= set(FAMILIES)
+        self.defaults = dict(defaults)
+
+    def family(self, family: str) -> Tuple[Model, ...]:
+        return tuple(m for m in self.models if m.family == family)
+
+    def names(self, family: str) -> Tuple[str, ...]:
+        """The names a scene may write for `family` (aliases included)."""
+        return tuple(n for (f, n) in self._by_key if f == family)
+
+    def get(self, family: str, name: str) -> Optional[Model]:
+        return self._by_key.get((family, name))
+
+    def models_with_param(self, name: str) -> Tuple[Model, ...]:
+        return tuple(m for m in self.models if any(p.name == name for p in m.params))
+
+    def all_params(self) -> Tuple[str, ...]:
+        seen = []
+        for m in self.models:
+            for p in m.params:
+                if p.name not in seen:
+                    seen.append(p.name)
+        return tuple(seen)

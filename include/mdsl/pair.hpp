@@ -1,0 +1,49 @@
+// The pair interface of the models: what one particle i and one neighbour j within the kernel
+// support have, computed once per pair, and what the pairs of a particle add up to.
+//
+// In the spirit of PySPH's precomputed pair symbols (XIJ, RIJ, DWIJ, VIJ): the sweep
+// (sweep.hpp) finds the pair and its distance, the generated code fills a `Pair` from the
+// particle arrays and the kernel, and every model's `pair(const Pair&, Rates&)` reads the fields
+// its formula needs and adds its term. Fields no chosen model reads cost nothing: the generated
+// code is one inlined function, and the compiler drops what is never read.
+//
+// Conventions: r_ij = r_i - r_j, v_ij = v_i - v_j, grad_i W_ij = F r_ij (F = W'(r)/r <= 0).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "mdsl/config.hpp"
+
+namespace mdsl {
+
+template <int Dim>
+struct Pair {
+    std::uint32_t i, j;         // particle indices (in the current, cell-sorted order)
+    std::array<real, Dim> rij;  // r_i - r_j
+    std::array<real, Dim> vij;  // v_i - v_j
+    real r2;                    // |r_ij|^2, below the support radius squared
+    real r;                     // |r_ij|
+    real W;                     // kernel value W(r) (filled only where a chosen model reads it)
+    real F;                     // kernel gradient factor: grad_i W_ij = F r_ij
+    real vdotr;                 // v_ij . r_ij
+    real mu;                    // Monaghan's mu_ij = h v_ij . r_ij / (r^2 + eta^2)
+    bool fluid_j;               // j is a fluid particle (else a wall particle)
+    // Per-particle values, read once per pair (i's once per row). Densities are the stored ones:
+    // wall densities are kept within the wall model's bounds when they are written.
+    real rho_i, rho_j;
+    real inv_rho_i, inv_rho_j;  // 1 / rho
+    real p_rho2_i, p_rho2_j;    // p / rho^2
+    real c_i, c_j;              // sound speeds
+    real m_j;                   // mass of j
+};
+
+// What the pairs of one particle add up to.
+template <int Dim>
+struct Rates {
+    real drho = 0;                 // d rho_i / dt
+    std::array<real, Dim> acc{};   // d v_i / dt
+    real approach = 0;             // max_j |mu_ij|, for the acoustic time-step limit
+};
+
+}  // namespace mdsl

@@ -1,0 +1,55 @@
+// One sweep over the neighbour pairs of a cell grid: the loop nest every pair computation of a
+// solver shares, in one place (the rates, the density models' gradients, the wall balance at the
+// start).
+//
+// The grid keeps the particles in cell order, so the 3^Dim cells around a cell are 3^(Dim-1)
+// contiguous index ranges (neighbour_grid.hpp). For every particle i that `rows.wants(i)`, the
+// sweep calls
+//     auto s = rows.begin(i);
+//     rows.pair(s, i, j, rij, r2);   for every j (i itself included) with |r_i - r_j|^2 < support2
+//     rows.end(s, i);
+// Each row gathers into its own state `s` and writes only particle i, so the sweep runs in
+// parallel over cells without atomics; j is visited in a fixed order, so the sums (and the run)
+// do not depend on the number of threads. `rows` is shared by the threads: its methods are const.
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "mdsl/config.hpp"
+#include "mdsl/neighbour_grid.hpp"
+
+namespace mdsl {
+
+template <int Dim, class Rows>
+void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(Dim)>& pos, real support2,
+           const Rows& rows) {
+    const std::int64_t n_cells = static_cast<std::int64_t>(grid.n_cells());
+    MDSL_OMP_PARALLEL_FOR_DYNAMIC
+    for (std::int64_t cell = 0; cell < n_cells; ++cell) {
+        const std::uint32_t begin = grid.cell_begin(std::size_t(cell)), end = grid.cell_end(std::size_t(cell));
+        if (begin == end) continue;
+        const auto ranges = grid.neighbour_ranges(std::size_t(cell));
+        for (std::uint32_t i = begin; i < end; ++i) {
+            if (!rows.wants(i)) continue;
+            auto state = rows.begin(i);
+            std::array<real, Dim> xi;
+            for (int d = 0; d < Dim; ++d) xi[d] = pos[d][i];
+            for (int r = 0; r < ranges.count; ++r) {
+                for (std::uint32_t j = ranges.bounds[2 * r]; j < ranges.bounds[2 * r + 1]; ++j) {
+                    std::array<real, Dim> rij;
+                    real r2 = 0;
+                    for (int d = 0; d < Dim; ++d) {
+                        rij[d] = xi[d] - pos[d][j];
+                        r2 += rij[d] * rij[d];
+                    }
+                    if (r2 >= support2) continue;
+                    rows.pair(state, i, j, rij, r2);
+                }
+            }
+            rows.end(state, i);
+        }
+    }
+}
+
+}  // namespace mdsl
