@@ -16,11 +16,25 @@
 
 #include <array>
 #include <cstdint>
+#include <type_traits>
 
 #include "mdsl/config.hpp"
 #include "mdsl/neighbour_grid.hpp"
 
 namespace mdsl {
+
+namespace detail {
+
+// Rows whose wall rows take terms from fluid neighbours only say so with
+// `static constexpr bool wall_rows_need_fluid = true` and tell fluid from wall with
+// `bool is_fluid(std::uint32_t j) const`.
+template <class Rows, class = void>
+struct wall_rows_need_fluid : std::false_type {};
+template <class Rows>
+struct wall_rows_need_fluid<Rows, std::void_t<decltype(Rows::wall_rows_need_fluid)>>
+    : std::bool_constant<Rows::wall_rows_need_fluid> {};
+
+}  // namespace detail
 
 template <int Dim, class Rows>
 void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(Dim)>& pos, real support2,
@@ -30,8 +44,30 @@ void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(
     for (std::int64_t cell = 0; cell < n_cells; ++cell) {
         const std::uint32_t begin = grid.cell_begin(std::size_t(cell)), end = grid.cell_end(std::size_t(cell));
         if (begin == end) continue;
+        // A cell none of whose particles is a row of this sweep (wall cells in the force sweep)
+        // is passed over before its neighbours are looked up.
+        std::uint32_t first = begin;
+        while (first < end && !rows.wants(first)) ++first;
+        if (first == end) continue;
         const auto ranges = grid.neighbour_ranges(std::size_t(cell));
-        for (std::uint32_t i = begin; i < end; ++i) {
+        if constexpr (detail::wall_rows_need_fluid<Rows>::value) {
+            // A dry cell (no fluid in it or in the cells around it) holds only wall rows whose
+            // pairs all add nothing: they end with their empty sums, and no pair is looked at.
+            // In a closed 3D box at coarse spacing most wall cells are dry.
+            bool wet = false;
+            for (int r = 0; r < ranges.count && !wet; ++r)
+                for (std::uint32_t j = ranges.bounds[2 * r]; j < ranges.bounds[2 * r + 1]; ++j)
+                    if (rows.is_fluid(j)) {
+                        wet = true;
+                        break;
+                    }
+            if (!wet) {
+                for (std::uint32_t i = first; i < end; ++i)
+                    if (rows.wants(i)) rows.end(rows.begin(i), i);
+                continue;
+            }
+        }
+        for (std::uint32_t i = first; i < end; ++i) {
             if (!rows.wants(i)) continue;
             auto state = rows.begin(i);
             std::array<real, Dim> xi;

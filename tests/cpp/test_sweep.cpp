@@ -119,3 +119,75 @@ TEST_CASE("sweep visits the pairs of a row in the same order with any thread cou
     CHECK(run(2) == one);
     mdsl::set_threads(threads_before);
 }
+
+namespace {
+
+// Rows of a "wall rows need fluid" sweep: particles with index below `n_fluid` (in cell order,
+// flagged through `fluid`) are fluid. Records, per row, how many pairs it was handed and whether
+// it was ended; with `dry_skip` the sweep may end the rows of dry cells without pairs.
+template <bool DrySkip>
+struct WallRows {
+    static constexpr bool wall_rows_need_fluid = DrySkip;
+    const std::vector<std::uint8_t>& fluid;
+    std::vector<int>& pairs;
+    std::vector<int>& ended;
+    std::vector<double>& sums;
+    bool is_fluid(std::uint32_t j) const { return fluid[j] != 0; }
+    bool wants(std::uint32_t) const { return true; }
+    double begin(std::uint32_t) const { return 0.0; }
+    void pair(double& s, std::uint32_t i, std::uint32_t j, const std::array<real, 2>&, real r2) const {
+        ++pairs[i];
+        if (fluid[i] || fluid[j]) s += double(r2);  // wall rows: fluid neighbours only
+    }
+    void end(double s, std::uint32_t i) const {
+        ++ended[i];
+        sums[i] = s;
+    }
+};
+
+}  // namespace
+
+TEST_CASE("sweep ends the wall rows of dry cells unvisited, with the sums of a full sweep", "[sweep]") {
+    // A fluid blob in the lower left corner of a box of wall particles: most wall cells see no
+    // fluid within one cell.
+    const real support = real(0.05);
+    std::array<std::vector<real>, 2> x;
+    std::vector<std::uint8_t> kind_in;
+    for (int a = 0; a < 40; ++a)
+        for (int b = 0; b < 40; ++b) {
+            x[0].push_back(real(0.0125 + 0.025 * a));
+            x[1].push_back(real(0.0125 + 0.025 * b));
+            kind_in.push_back(a < 8 && b < 8 ? 1 : 0);
+        }
+    const std::size_t n = kind_in.size();
+    mdsl::CellGrid<2> grid({real(0), real(0)}, {real(1), real(1)}, support);
+    grid.build({x[0].data(), x[1].data()}, n);
+    std::array<std::vector<real>, 2> s;
+    std::vector<std::uint8_t> fluid;
+    for (std::size_t k = 0; k < n; ++k) {
+        for (int d = 0; d < 2; ++d) s[d].push_back(x[d][grid.order()[k]]);
+        fluid.push_back(kind_in[grid.order()[k]]);
+    }
+    auto run = [&](auto rows_type, std::vector<int>& pairs, std::vector<int>& ended, std::vector<double>& sums) {
+        using Rows = decltype(rows_type);
+        pairs.assign(n, 0);
+        ended.assign(n, 0);
+        sums.assign(n, -1.0);
+        mdsl::sweep(grid, {s[0].data(), s[1].data()}, support * support, Rows{fluid, pairs, ended, sums});
+    };
+    std::vector<int> pairs_full, ended_full, pairs_dry, ended_dry;
+    std::vector<double> sums_full, sums_dry;
+    run(WallRows<false>{fluid, pairs_full, ended_full, sums_full}, pairs_full, ended_full, sums_full);
+    run(WallRows<true>{fluid, pairs_dry, ended_dry, sums_dry}, pairs_dry, ended_dry, sums_dry);
+    std::size_t skipped = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+        REQUIRE(ended_dry[i] == 1);           // every row ends, dry or not
+        CHECK(sums_dry[i] == sums_full[i]);   // with the same sum, bit for bit
+        if (fluid[i]) CHECK(pairs_dry[i] == pairs_full[i]);
+        if (pairs_dry[i] == 0) {
+            ++skipped;
+            CHECK(sums_full[i] == 0.0);       // only rows with nothing to add are skipped
+        }
+    }
+    CHECK(skipped > n / 2);  // most of the wall is dry
+}

@@ -270,6 +270,9 @@ struct DensityRows {
         mdsl::Rates<dim> rates;
         bool fluid_i;
     };
+    // Wall rows sum over fluid neighbours only: the sweep ends the rows of dry cells unvisited.
+    static constexpr bool wall_rows_need_fluid = true;
+    bool is_fluid(std::uint32_t j) const { return source.kind[j] == fluid; }
     bool wants(std::uint32_t) const { return true; }
     State begin(std::uint32_t i) const { return State{mdsl::Rates<dim>{}, source.kind[i] == fluid}; }
     void pair(State& state, std::uint32_t i, std::uint32_t j, const std::array<real, dim>& rij, real r2) const {
@@ -314,6 +317,8 @@ struct ForceRows {
 struct RateRows {
     DensityRows density;
     ForceRows forces;
+    static constexpr bool wall_rows_need_fluid = true;  // as the density rows: walls act on fluid only
+    bool is_fluid(std::uint32_t j) const { return density.is_fluid(j); }
     struct State {
         DensityRows::State density;
         mdsl::Rates<dim> forces;
