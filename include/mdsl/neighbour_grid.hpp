@@ -120,7 +120,16 @@ public:
         else
             build_serial(pos, n);
         cell_start_[n_bins] = std::uint32_t(n);
+        if (x_sorted_) sort_cells_along_x(pos[0]);
     }
+
+    // With `on`, build() also orders the points of each cell by their x coordinate (ties by
+    // input index, so the order still does not depend on the thread count). A run of cells along
+    // x is then sorted by x as a whole, and the neighbours of a point within a distance s are in
+    // the window x - s < x_j < x + s of each range (sweep.hpp narrows the ranges to it). Off by
+    // default: cells then keep their points in input order (a stable counting sort).
+    void sort_cells_along_x(bool on) { x_sorted_ = on; }
+    bool x_sorted() const { return x_sorted_; }
 
     // Sorted place k holds the point whose input index is order()[k].
     const std::vector<std::uint32_t>& order() const { return order_; }
@@ -209,6 +218,27 @@ public:
     }
 
 private:
+    // Insertion sort of each cell's slice of order_ by (x, input index): cells hold a few to a few
+    // dozen points, mostly in order already from the last step.
+    void sort_cells_along_x(const real* MDSL_RESTRICT x) {
+        std::uint32_t* MDSL_RESTRICT order = order_.data();
+        const std::int64_t n_cells = std::int64_t(n_cells_);
+        MDSL_OMP_PARALLEL_FOR_STATIC
+        for (std::int64_t c = 0; c < n_cells; ++c) {
+            const std::uint32_t b = cell_start_[std::size_t(c)], e = cell_start_[std::size_t(c) + 1];
+            for (std::uint32_t k = b + 1; k < e; ++k) {
+                const std::uint32_t v = order[k];
+                const real xv = x[v];
+                std::uint32_t m = k;
+                while (m > b && (x[order[m - 1]] > xv || (x[order[m - 1]] == xv && order[m - 1] > v))) {
+                    order[m] = order[m - 1];
+                    --m;
+                }
+                order[m] = v;
+            }
+        }
+    }
+
     // neighbour_ranges of a grid with a periodic axis: along a periodic axis the neighbours of
     // cell i are i-1, i, i+1 modulo the cell count, the wrapped ones with a shift of -L (the
     // cell before the first is the last, whose points lie a period above) or +L.
@@ -402,6 +432,7 @@ private:
 
     real cell_size_;
     std::array<bool, Dim> periodic_{};
+    bool x_sorted_ = false;
     bool any_periodic_ = false;
     std::array<real, Dim> period_{};
     std::array<int, Dim> dims_{};

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 
@@ -67,11 +68,37 @@ void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(
                 continue;
             }
         }
+        // On a grid sorted along x within its cells (CellGrid::sort_cells_along_x) each range is
+        // sorted by x and so are the rows of the cell: each row then looks only at the window
+        // x_i - s < x_j < x_i + s of each range (s the support radius, widened by a relative 1e-6
+        // so that rounding never leaves out a pair the distance test would keep), two pointers
+        // per range that only move forward from row to row. In 2D that is 2/3 of the candidates
+        // of the 3 x 3 cells, in 3D 2/3 of the 3 x 3 x 3.
+        const bool narrow = grid.x_sorted();
+        std::array<std::uint32_t, CellGrid<Dim>::Ranges::max_count> lo{}, hi{};
+        std::array<real, CellGrid<Dim>::Ranges::max_count> x_of_range{};  // 0, or the shift along x
+        for (int r = 0; r < ranges.count; ++r) {
+            lo[std::size_t(r)] = hi[std::size_t(r)] = ranges.bounds[2 * r];
+            x_of_range[std::size_t(r)] = ranges.shifted[r] ? ranges.shift[r][0] : real(0);
+        }
+        const real reach = narrow ? std::sqrt(support2) * real(1.000001) : real(0);
+        const real* const x0 = pos[0];
         for (std::uint32_t i = first; i < end; ++i) {
             if (!rows.wants(i)) continue;
             auto state = rows.begin(i);
             std::array<real, Dim> xi;
             for (int d = 0; d < Dim; ++d) xi[d] = pos[d][i];
+            if (narrow) {
+                for (int r = 0; r < ranges.count; ++r) {
+                    const std::size_t k = std::size_t(r);
+                    const std::uint32_t je = ranges.bounds[2 * r + 1];
+                    const real x = xi[0] - x_of_range[k];
+                    const real a = x - reach, b = x + reach;
+                    while (lo[k] < je && x0[lo[k]] <= a) ++lo[k];
+                    if (hi[k] < lo[k]) hi[k] = lo[k];
+                    while (hi[k] < je && x0[hi[k]] < b) ++hi[k];
+                }
+            }
             // r_ij = x - r_j over [jb, je): x = r_i, or r_i - shift for a range across a periodic
             // seam (its points seen as r_j + shift, the nearest image).
             auto visit = [&](const std::array<real, Dim>& x, std::uint32_t jb, std::uint32_t je) {
@@ -87,12 +114,14 @@ void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(
                 }
             };
             for (int r = 0; r < ranges.count; ++r) {
+                const std::uint32_t jb = narrow ? lo[std::size_t(r)] : ranges.bounds[2 * r];
+                const std::uint32_t je = narrow ? hi[std::size_t(r)] : ranges.bounds[2 * r + 1];
                 if (!ranges.shifted[r]) {
-                    visit(xi, ranges.bounds[2 * r], ranges.bounds[2 * r + 1]);
+                    visit(xi, jb, je);
                 } else {
                     std::array<real, Dim> xs;
                     for (int d = 0; d < Dim; ++d) xs[d] = xi[d] - ranges.shift[r][d];
-                    visit(xs, ranges.bounds[2 * r], ranges.bounds[2 * r + 1]);
+                    visit(xs, jb, je);
                 }
             }
             rows.end(state, i);

@@ -306,3 +306,38 @@ TEST_CASE("Particles::reorder carries the rates only when asked, and drops the r
     CHECK(ps.acc[0] == std::vector<mdsl::real>{0, 0});
     CHECK(ps.drho.size() == 2);
 }
+
+TEST_CASE("CellGrid sorted along x: each cell's points by x, ties by input index, on any thread count", "[grid]") {
+    const std::size_t n = 30000;  // above the threshold of the parallel sort
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::array<std::vector<real>, 2> x;
+    for (std::size_t i = 0; i < n; ++i)
+        for (int d = 0; d < 2; ++d) x[d].push_back(real(std::round(u(rng) * 400) / 400));  // many ties
+    mdsl::CellGrid<2> plain({real(0), real(0)}, {real(1), real(1)}, real(0.05));
+    mdsl::CellGrid<2> sorted = plain;
+    sorted.sort_cells_along_x(true);
+    const int threads_before = mdsl::max_threads();
+    std::vector<std::uint32_t> first;
+    for (int threads : {1, 2}) {
+        mdsl::set_threads(threads);
+        plain.build({x[0].data(), x[1].data()}, n);
+        sorted.build({x[0].data(), x[1].data()}, n);
+        for (std::size_t c = 0; c <= sorted.n_cells(); ++c) {
+            REQUIRE(sorted.cell_begin(c) == plain.cell_begin(c));  // the same cells, only reordered
+            std::vector<std::uint32_t> expect(plain.order().begin() + plain.cell_begin(c),
+                                              plain.order().begin() + plain.cell_end(c));
+            if (c < sorted.n_cells())
+                std::stable_sort(expect.begin(), expect.end(),
+                                 [&](std::uint32_t a, std::uint32_t b) { return x[0][a] < x[0][b]; });
+            const std::vector<std::uint32_t> got(sorted.order().begin() + sorted.cell_begin(c),
+                                                 sorted.order().begin() + sorted.cell_end(c));
+            REQUIRE(got == expect);
+        }
+        if (first.empty())
+            first = sorted.order();
+        else
+            CHECK(sorted.order() == first);
+    }
+    mdsl::set_threads(threads_before);
+}

@@ -36,7 +36,7 @@ struct Collect {
 };
 
 template <int Dim>
-void check_against_brute_force(std::size_t n, std::uint32_t seed) {
+void check_against_brute_force(std::size_t n, std::uint32_t seed, bool x_sorted = false) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::array<std::vector<real>, Dim> x;
@@ -52,6 +52,7 @@ void check_against_brute_force(std::size_t n, std::uint32_t seed) {
         a.fill(real(1));
         return a;
     }(), support);
+    grid.sort_cells_along_x(x_sorted);
     std::array<const real*, Dim> pos;
     for (int d = 0; d < Dim; ++d) pos[d] = x[d].data();
     grid.build(pos, n);
@@ -91,6 +92,12 @@ void check_against_brute_force(std::size_t n, std::uint32_t seed) {
 TEST_CASE("sweep hands every row each pair within the support once (2D and 3D)", "[sweep]") {
     check_against_brute_force<2>(2000, 1);
     check_against_brute_force<3>(3000, 2);
+}
+
+TEST_CASE("sweep on cells sorted along x: the x windows keep every pair within the support", "[sweep]") {
+    check_against_brute_force<2>(2000, 4, true);
+    check_against_brute_force<3>(3000, 5, true);
+    check_against_brute_force<2>(20000, 6, true);  // dense: many candidates outside the window
 }
 
 TEST_CASE("sweep visits the pairs of a row in the same order with any thread count", "[sweep]") {

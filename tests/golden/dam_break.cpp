@@ -139,9 +139,13 @@ Particles make_particles() {
 // --- Stage: neighbours ---------------------------------------------------------------------------
 // A uniform grid of cells of side the kernel support over the domain, rebuilt by counting sort every step. The
 // particles are then stored in cell order; those that left the domain are sorted last and dropped.
+// Within a cell the particles are ordered along x, so that each pair sweep looks only at the
+// neighbours within one support radius along x (include/mdsl/sweep.hpp).
 Grid make_grid() {
-    return Grid({ domain_lo[0], domain_lo[1] },
-                { domain_hi[0], domain_hi[1] }, support);
+    Grid grid({ domain_lo[0], domain_lo[1] },
+              { domain_hi[0], domain_hi[1] }, support);
+    grid.sort_cells_along_x(true);
+    return grid;
 }
 
 // Returns the number of particles removed because they left the domain; `exits` notes, before
