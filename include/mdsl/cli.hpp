@@ -33,6 +33,7 @@ struct RunOptions {
     std::string stats_path;               // empty: no statistics file
     bool quiet = false;
     std::uint64_t max_snapshots = 100000;  // --max-snapshots: the most output times a run may have
+    std::uint64_t max_steps = 0;           // --max-steps: stop after this many steps; 0 = no limit
 };
 
 // What the generated solver knows about itself; t_end, every and out_dir are the defaults.
@@ -87,7 +88,8 @@ inline const std::vector<OptionSpec>& option_specs() {
     static const std::vector<OptionSpec> specs = {
         {"--t-end", "T"},        {"--every", "DT"},        {"--out", "DIR"},  {"--csv", "FILE"},
         {"--csv-fields", "LIST"}, {"--threads", "N"},       {"--stats", "FILE.json"},
-        {"--quiet", nullptr},     {"--max-snapshots", "N"}, {"--help", nullptr},
+        {"--quiet", nullptr},     {"--max-snapshots", "N"}, {"--max-steps", "N"},
+        {"--help", nullptr},
     };
     return specs;
 }
@@ -200,6 +202,8 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  --quiet            no progress line on stderr (default: progress shown)\n";
     h += "  --max-snapshots N  the most output times (t_end/every + 1) a run may have: steps are cut to\n"
          "                     land on each, so a tiny --every is refused rather than run (default: 100000)\n";
+    h += "  --max-steps N      stop after N time steps even before the end time (for benchmarks: the\n"
+         "                     stats' t_end is then the time reached) (default: no limit)\n";
     h += "  -h, --help         show this help and exit\n\n";
     h += "Outputs:\n";
     h += "  DIR/" + info.scene_name + "_NNNNN.h5  one HDF5 file per snapshot (00000 = the start): groups /fluid and\n";
@@ -298,6 +302,8 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
             every_given = true;
         } else if (name == "--max-snapshots") {
             o.max_snapshots = detail::parse_count(name, value);
+        } else if (name == "--max-steps") {
+            o.max_steps = detail::parse_count(name, value);
         } else if (name == "--out") {
             o.out_dir = value;
         } else if (name == "--csv") {

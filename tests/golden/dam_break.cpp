@@ -490,7 +490,7 @@ int main(int argc, char** argv) {
 
         double t = 0;
         std::uint64_t step = 0;
-        while (!clock.done(t)) {
+        while (!clock.done(t) && (options->max_steps == 0 || step < options->max_steps)) {
             const real dt = static_cast<real>(clock.clip(t, step_summary.dt_next));
             const double t_next = clock.advance(t, dt);
             if (const auto why = step_guard.problem(t, step_summary.dt_next, dt, t_next)) {
