@@ -1,4 +1,4 @@
-# mdsl: the two entry points are `make demo` and `make test`. Both set up whatever is missing on a
+# mdsl: the two entry points are `make demo` and `make test` (and `make bench`, the speed benchmark). Both set up whatever is missing on a
 # fresh Debian 12 machine (system packages with apt-get, Python packages in .venv) and can be run
 # again at any time.
 
@@ -14,7 +14,7 @@ APT_PACKAGES := g++ make cmake pkg-config libhdf5-dev libeigen3-dev catch2 pytho
 PARAVIEW_PACKAGES := paraview python3-paraview xvfb xauth mpi-default-bin
 JOBS        ?= 2
 
-.PHONY: demo test setup system-packages paraview-packages python-env cpp-tests py-tests clean
+.PHONY: demo test bench setup system-packages paraview-packages python-env cpp-tests py-tests clean
 
 demo: setup
 	@mkdir -p $(DEMO)
@@ -30,6 +30,14 @@ demo: setup
 	@echo "  picture:                      $(DEMO)/dam_break.png"
 
 test: setup cpp-tests py-tests
+
+# The speed benchmark (bench/speed.py, docs/performance.md): every case at 1 and 2 threads,
+# medians of 3, beside PySPH 1.0b2 (installed on first use into bench/.venv-pysph, about 3
+# minutes). Not part of `test`. BENCH_ARGS passes options, e.g. BENCH_ARGS="--quick" or
+# BENCH_ARGS="--cases 2d-40k --threads 1,2,4 --no-pysph".
+BENCH_ARGS ?=
+bench: setup
+	$(PY) bench/speed.py $(BENCH_ARGS)
 
 cpp-tests: setup
 	cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release -DPython3_EXECUTABLE=$(abspath $(PY))
