@@ -1,6 +1,6 @@
-# mdsl: the two entry points are `make demo` and `make test` (and `make bench`, the speed benchmark). Both set up whatever is missing on a
-# fresh Debian 12 machine (system packages with apt-get, Python packages in .venv) and can be run
-# again at any time.
+# mdsl: the two entry points are `make demo` and `make test` (`make bench` times the solvers).
+# Each sets up whatever is missing on a fresh Debian 12 machine (system packages with apt-get,
+# Python packages in .venv) and can be run again at any time.
 
 VENV        := .venv
 PY          := $(VENV)/bin/python
