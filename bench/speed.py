@@ -140,7 +140,7 @@ def mdsl_metrics(stats: dict, rss: int, pairs: dict | None) -> dict:
         "ns_per_particle_step": 1e9 * wall / (n * steps),
         "t_reached": stats["t_end"],
         "wall_s_per_sim_s": wall / stats["t_end"] if stats["t_end"] > 0 else math.inf,
-        "peak_rss_bytes": rss, "bytes_per_particle": rss / n,
+        "peak_rss_bytes": rss, "bytes_per_particle": rss / n, "load_average_1min": os.getloadavg()[0],
     }
     if pairs is not None:
         m["pairs_per_step"] = pairs["per_step"]
@@ -247,7 +247,7 @@ def check_kernel_support():
 
 def pysph_command(python: Path, which: str, dx: float, steps: int, outdir: Path):
     return [str(python), str(BENCH / "pysph_dam_break.py"), which, "--dx", "%.10g" % dx, "--hdx", str(HDX),
-            "--openmp", "--max-steps", str(steps), "--disable-output", "-d", str(outdir), "-q"]
+            "--openmp", "--max-steps", str(steps + 1), "--disable-output", "-d", str(outdir), "-q"]
 
 
 def parse_pysph(text: str) -> dict:
@@ -279,12 +279,13 @@ DIFFERENCES = {
     "2d": [
         "kernel: mdsl Wendland C2 (support 2h); PySPH WendlandQuintic (Wendland C2 in 2D, support 2h); h = 1.3 dx both",
         "density: mdsl continuity with Fourtakas et al. 2019 diffusion; PySPH continuity (WCSPHScheme), no diffusion",
-        "EOS: Tait gamma = 7 both; c0: mdsl 10 sqrt(g H) from the scene (88.6 m/s), PySPH 10 sqrt(2 g H) (62.6 m/s)",
+        "EOS: Tait gamma = 7 both; c0: mdsl {c0:.3g} m/s (its default for the scene), PySPH 10 sqrt(2 g H) = 62.6 m/s",
         "viscosity: mdsl artificial alpha = 0.01 (the scene's); PySPH artificial alpha = 0.1",
-        "walls: mdsl DBC, 3 layers (cover 2h), floor and two side walls; PySPH WCSPHScheme boundary "
-        "particles (continuity + Tait, 4 layers), same tank",
-        "integrator: mdsl position Verlet, 1 density + 1 force sweep per step; PySPH PECIntegrator "
-        "(predictor-corrector), with XSPH-free WCSPH equations and an h update each step (update_h)",
+        "walls: mdsl DBC, 3 layers (they cover 2h), floor and two side walls 4 m high; PySPH WCSPHScheme "
+        "boundary particles (continuity + Tait like DBC), 4 layers, the same 4 x 4 m tank",
+        "integrator: mdsl position Verlet, 2 pair sweeps per step (density, forces); PySPH PECIntegrator, "
+        "1 evaluation per step: 1 pair sweep (continuity, momentum with artificial viscosity, XSPH) "
+        "plus the EOS and an h update (update_h), and a neighbour search per evaluation",
         "time step: both adaptive (CFL); steps are a fixed count, so dt differences do not enter particle-steps/s",
         "particles: counted as fluid + wall in both (the table gives each)",
         "PySPH times steps 2..N (post_step hook, no compile/start); mdsl times its whole time loop",
@@ -292,13 +293,19 @@ DIFFERENCES = {
     "3d": [
         "geometry: both PySPH's dam_break_3d tank (3.22 x 1 x 1 m, column 1.228 x 1 x 0.55 m, obstacle "
         "0.16 x 0.4 x 0.161 m at x = 2.5 m), open top; same dx, h = 1.3 dx",
-        "walls: mdsl DBC with 3 layers; PySPH 1 layer of boundary particles (nboundary_layers = 1), so "
-        "PySPH has far fewer wall particles at the same dx",
+        "walls: mdsl DBC with 3 layers (they cover 2h); PySPH boundary particles (continuity + Tait) from "
+        "its lattice with nboundary_layers = 1: the wall face and one row outside, about half mdsl's wall "
+        "particles at the same dx (the table gives N)",
+        "fluid: PySPH leaves out the lattice rows on the column's faces (0 < x, |y| < 0.5), mdsl fills it "
+        "cell-centred: about 6 % more fluid particles in mdsl",
         "kernel: mdsl Wendland C2; PySPH WendlandQuintic (Wendland C2 in 3D)",
-        "viscosity: mdsl artificial alpha = 0.01 (its default); PySPH alpha = 0.25",
-        "integrator: mdsl position Verlet; PySPH EPECIntegrator (evaluate-predict-evaluate-correct, two "
-        "evaluations per step)",
-        "c0: mdsl 10 sqrt(g H); PySPH 10 sqrt(2 g H)",
+        "viscosity: mdsl artificial alpha = 0.01 (the scene's); PySPH alpha = 0.25",
+        "integrator: mdsl position Verlet, 2 pair sweeps per step; PySPH EPECIntegrator (evaluate-predict-"
+        "evaluate-correct): 2 evaluations per step, each a pair sweep (continuity, momentum, XSPH) and a "
+        "neighbour search",
+        "c0: mdsl {c0:.3g} m/s (its default for the scene); PySPH 10 sqrt(2 g 0.55 m) = 32.9 m/s",
+        "steps: PySPH runs a third of mdsl's steps in 3D (it is slower; particle-steps/s is per step)",
+        "PySPH times steps 2..N (post_step hook, no compile/start); mdsl times its whole time loop",
     ],
 }
 
@@ -481,7 +488,7 @@ def main(argv=None):
     results["tiny_rss_bytes"] = {str(k): v for k, v in tiny_rss.items()}
 
     for case in cases:
-        exe = work / case.name.replace("-", "_")
+        exe = work / ("case_" + case.name.replace("-", "_"))
         log(f"{case.name}: building ({case.note}, dx = {case.dx} m)")
         build_s = build(scene_text(case.template, case.dx, exe.name), exe)
         # the start state, for the pair count and N
@@ -498,7 +505,8 @@ def main(argv=None):
         steps = steps_for(n, args.budget)
         log(f"  built in {build_s:.1f} s; {len(fluid)} fluid + {len(walls)} wall; "
             f"{pairs['neighbours_per_fluid']:.1f} neighbours per fluid particle; {steps} steps per run")
-        entry = {"dim": dim, "dx": case.dx, "h": HDX * case.dx, "note": case.note, "build_s": build_s,
+        start_stats = json.loads((work / (exe.name + ".start.json")).read_text())
+        entry = {"c0": start_stats["c0"], "dim": dim, "dx": case.dx, "h": HDX * case.dx, "note": case.note, "build_s": build_s,
                  "pairs": pairs, "threads": {}}
         use_pysph = case.pysph and pysph_python is not None
         pysph_dir = work / (exe.name + "_pysph")
@@ -514,6 +522,8 @@ def main(argv=None):
                 log(f"*** PySPH failed, mdsl runs alone for this case: {e}")
                 entry["pysph_error"] = str(e)[-2000:]
                 use_pysph = False
+        # 2D: the same steps; 3D: a third of them (PySPH is several times slower there)
+        pysph_steps = steps if case.pysph == "2d" else max(10, steps // 3)
         runs = {t: [] for t in threads}
         pruns = {t: [] for t in threads}
         for rep in range(args.reps):
@@ -522,7 +532,7 @@ def main(argv=None):
                 runs[t].append(r)
                 msg = f"  rep {rep + 1} threads {t}: mdsl {r['particle_steps_per_s'] / 1e6:.3g} M p-steps/s"
                 if use_pysph:
-                    p = run_pysph(pysph_python, case.pysph, case.dx, t, steps, pysph_dir)
+                    p = run_pysph(pysph_python, case.pysph, case.dx, t, pysph_steps, pysph_dir)
                     pruns[t].append(p)
                     msg += f", PySPH {p['particle_steps_per_s'] / 1e6:.3g} M ({p['n']} particles)"
                 log(msg)
@@ -537,7 +547,7 @@ def main(argv=None):
                 s["ratio_vs_pysph"] = s["particle_steps_per_s"] / ps["particle_steps_per_s"]
             entry["threads"][str(t)] = s
         if use_pysph:
-            entry["differences_vs_pysph"] = DIFFERENCES[case.pysph]
+            entry["differences_vs_pysph"] = [d.format(c0=entry["c0"]) for d in DIFFERENCES[case.pysph]]
         results["cases"][case.name] = entry
 
     def ratio(case, t):
@@ -566,7 +576,8 @@ def main(argv=None):
         print(f"\nPySPH was not run: {results['pysph']['why_not']}")
     for which in sorted({c.pysph for c in cases if c.pysph and results['cases'][c.name].get('differences_vs_pysph')}):
         print(f"\nWhat differs from PySPH's dam_break_{which}:")
-        for d in DIFFERENCES[which]:
+        case = next(c for c in results["cases"].values() if c.get("differences_vs_pysph") and c["dim"] == int(which[0]))
+        for d in case["differences_vs_pysph"]:
             print(f"- {d}")
     print(f"\nJSON: {args.out / 'latest.json'}; plot: {png}")
     return 0
