@@ -115,16 +115,38 @@ def build(text: str, exe: Path) -> float:
 
 # --- running a child and reading what it says --------------------------------------------------
 
+# A small launcher between the harness and the program measured. Linux carries the old address
+# space's high-water mark into ru_maxrss across exec (exec_mmap: setmax_mm_hiwater_rss), and
+# subprocess starts children with vfork, whose old address space is the harness's own: a solver
+# started directly reports the harness's peak (hundreds of MB after counting pairs) as its own.
+# Started from this launcher (a fresh Python without site, a few MB), fork + exec gives the
+# program a new signal struct and the launcher's small address space to inherit from.
+_LAUNCHER = """
+import os, sys
+pid = os.fork()
+if pid == 0:
+    try:
+        os.execvp(sys.argv[2], sys.argv[2:])
+    finally:
+        os._exit(127)
+_, status, usage = os.wait4(pid, 0)
+with open(sys.argv[1], "w") as f:
+    f.write(str(usage.ru_maxrss))
+sys.exit(os.waitstatus_to_exitcode(status) & 255)
+"""
+
+
 def run_child(cmd, env=None, cwd=None):
     """Runs cmd; returns (exit status, stdout+stderr text, peak resident set in bytes)."""
-    with tempfile.TemporaryFile(mode="w+") as out:
-        proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env, cwd=cwd)
-        _, status, usage = os.wait4(proc.pid, 0)
-        proc.returncode = os.waitstatus_to_exitcode(status)
+    with tempfile.TemporaryFile(mode="w+") as out, tempfile.TemporaryDirectory() as tmp:
+        rss_file = Path(tmp) / "maxrss"
+        proc = subprocess.run([sys.executable, "-S", "-c", _LAUNCHER, str(rss_file), *map(str, cmd)],
+                              stdout=out, stderr=subprocess.STDOUT, env=env, cwd=cwd)
         out.seek(0)
         text = out.read()
+        maxrss = int(rss_file.read_text()) if rss_file.exists() else 0
     # ru_maxrss is in kilobytes on Linux, bytes on macOS
-    rss = usage.ru_maxrss * (1 if sys.platform == "darwin" else 1024)
+    rss = maxrss * (1 if sys.platform == "darwin" else 1024)
     return proc.returncode, text, rss
 
 
@@ -437,6 +459,8 @@ def main(argv=None):
     ap.add_argument("--work", type=Path, default=None, help="build/run folder (default: a temporary one)")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder (default bench/results)")
     ap.add_argument("--no-docs-plot", action="store_true", help="do not copy the plot to docs/")
+    ap.add_argument("--busy", type=int, default=0, metavar="K",
+                    help="run K CPU-bound processes beside the timed runs (a busy node; default 0)")
     args = ap.parse_args(argv)
 
     if args.quick:
@@ -486,7 +510,22 @@ def main(argv=None):
         tiny_rss[dim] = r["peak_rss_bytes"]
         log(f"tiny {dim}D run ({r['n']} particles): peak RSS {r['peak_rss_bytes'] / 2**20:.1f} MiB")
     results["tiny_rss_bytes"] = {str(k): v for k, v in tiny_rss.items()}
+    # what the launcher itself hands down (run_child of /bin/true): a floor under every peak RSS
+    results["launcher_rss_bytes"] = run_child(["true"])[2]
 
+    busy = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(args.busy)]
+    results["busy_processes"] = args.busy
+    try:
+        run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log)
+    finally:
+        for proc in busy:  # only the processes started here, each by its own handle
+            proc.kill()
+            proc.wait()
+    finish(results, cases, args)
+    return 0
+
+
+def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
     for case in cases:
         exe = work / ("case_" + case.name.replace("-", "_"))
         log(f"{case.name}: building ({case.note}, dx = {case.dx} m)")
@@ -550,6 +589,8 @@ def main(argv=None):
             entry["differences_vs_pysph"] = [d.format(c0=entry["c0"]) for d in DIFFERENCES[case.pysph]]
         results["cases"][case.name] = entry
 
+
+def finish(results, cases, args):
     def ratio(case, t):
         try:
             return results["cases"][case]["threads"][str(t)]["ratio_vs_pysph"]
@@ -580,7 +621,6 @@ def main(argv=None):
         for d in case["differences_vs_pysph"]:
             print(f"- {d}")
     print(f"\nJSON: {args.out / 'latest.json'}; plot: {png}")
-    return 0
 
 
 if __name__ == "__main__":

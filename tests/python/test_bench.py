@@ -89,9 +89,15 @@ def test_tiny_case_measures_are_consistent(tmp_path):
     assert r["pairs_per_s"] == pytest.approx((2 * ff + 3 * fw) * 17 / stats["wall_s"], rel=1e-12)
     assert 0 < stats["t_end"] < 0.01  # stopped by --max-steps long before the scene's end time
     assert r["wall_s_per_sim_s"] == pytest.approx(stats["wall_s"] / stats["t_end"])
-    # the child's own peak RSS: more than a megabyte, less than a gigabyte for a few hundred particles
-    assert 2**20 < r["peak_rss_bytes"] < 2**30
     assert r["bytes_per_particle"] == pytest.approx(r["peak_rss_bytes"] / n)
+    # The peak RSS is the solver's, not the harness's: with 300 MB held here, a solver of a few
+    # hundred particles still reports tens of MB (started straight from this process, Linux
+    # would hand it this process's high-water mark through vfork + exec).
+    held = np.ones(300 * 2**20 // 8)
+    again = speed.run_mdsl(exe, 1, 3, tmp_path, pairs)
+    assert held.sum() > 0
+    assert 2**20 < r["peak_rss_bytes"] < 100 * 2**20
+    assert 2**20 < again["peak_rss_bytes"] < 100 * 2**20
 
 
 def test_pysph_line_parsing_and_ratio_inputs():
