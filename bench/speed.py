@@ -412,35 +412,51 @@ def plot(results: dict, path: Path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    markers = {2: "o", 3: "s"}
-    for dim in (2, 3):
+    from matplotlib.ticker import NullFormatter
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    series = [("mdsl 2D dam break", lambda n, c: c["dim"] == 2, "tab:blue", "o"),
+              ("mdsl 3D dam break", lambda n, c: c["dim"] == 3 and n.startswith("3d-"), "tab:purple", "s"),
+              ("mdsl closed 3D box", lambda n, c: n == "box-3d", "tab:green", "D")]
+    for label, keep, colour, marker in series:
         for threads in results["threads"]:
-            pts = sorted((c["threads"][str(threads)]["n"], c["threads"][str(threads)]["ns_per_particle_step"], name)
-                         for name, c in results["cases"].items()
-                         if c["dim"] == dim and str(threads) in c["threads"])
+            key = str(threads)
+            pts = sorted((c["threads"][key]["n"], c["threads"][key]["ns_per_particle_step"], name)
+                         for name, c in results["cases"].items() if keep(name, c) and key in c["threads"])
             if not pts:
                 continue
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=markers[dim],
-                    linestyle="-" if threads == 1 else "--",
-                    label=f"mdsl {dim}D, {threads} thread{'s' if threads > 1 else ''}")
+            first = threads == results["threads"][0]
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=marker, color=colour,
+                    linestyle="-" if first else "--", markerfacecolor=colour if first else "white",
+                    label=f"{label}, {threads} thread{'s' if threads > 1 else ''}")
             for n, v, name in pts:
                 ax.annotate(name, (n, v), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    for dim, colour in ((2, "tab:red"), (3, "tab:gray")):
         for threads in results["threads"]:
-            pts = [(c["threads"][str(threads)]["pysph"]["n"], c["threads"][str(threads)]["pysph"]["ns_per_particle_step"])
+            key = str(threads)
+            pts = [(c["threads"][key]["pysph"]["n"], c["threads"][key]["pysph"]["ns_per_particle_step"])
                    for c in results["cases"].values()
-                   if c["dim"] == dim and str(threads) in c["threads"] and c["threads"][str(threads)].get("pysph")]
+                   if c["dim"] == dim and key in c["threads"] and c["threads"][key].get("pysph")]
             if pts:
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="x", linestyle="none", markersize=9,
-                        label=f"PySPH {dim}D, {threads} thread{'s' if threads > 1 else ''}")
+                first = threads == results["threads"][0]
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="x" if first else "+", color=colour,
+                        linestyle="none", markersize=9,
+                        label=f"PySPH dam_break_{dim}d, {threads} thread{'s' if threads > 1 else ''}")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ticks = [t for t in (3e3, 1e4, 2e4, 5e4, 1e5, 2e5, 5e5, 1e6, 2e6, 5e6)]
+    ax.set_xticks(ticks, [f"{t / 1e6:g}M" if t >= 1e6 else f"{t / 1e3:g}k" for t in ticks])
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ns = [ln.get_xdata() for ln in ax.get_lines()]
+    if ns:
+        lo, hi = min(min(x) for x in ns), max(max(x) for x in ns)
+        ax.set_xlim(lo / 1.4, hi * 1.6)
     ax.set_xlabel("particles N (fluid + wall)")
     ax.set_ylabel("wall time per particle-step (ns)")
-    ax.set_title(f"Time per particle-step (medians of {results['reps']}), {results['machine'].get('lscpu', {}).get('Model name', '')}",
-                 fontsize=9)
+    m = results["machine"]
+    ax.set_title(f"{results['when']}, {m.get('lscpu', {}).get('Model name', '')}, {m.get('nproc')} CPUs, "
+                 f"medians of {results['reps']}", fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=6.5, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -459,10 +475,20 @@ def main(argv=None):
     ap.add_argument("--work", type=Path, default=None, help="build/run folder (default: a temporary one)")
     ap.add_argument("--out", type=Path, default=RESULTS, help="results folder (default bench/results)")
     ap.add_argument("--no-docs-plot", action="store_true", help="do not copy the plot to docs/")
+    ap.add_argument("--replot", type=Path, metavar="JSON",
+                    help="only redraw the plot and the table of an earlier run's JSON")
     ap.add_argument("--busy", type=int, default=0, metavar="K",
                     help="run K CPU-bound processes beside the timed runs (a busy node; default 0)")
     args = ap.parse_args(argv)
 
+    if args.replot:
+        results = json.loads(args.replot.read_text())
+        png = args.out / "time_per_particle_step.png"
+        plot(results, png)
+        if not args.no_docs_plot and args.out == RESULTS:
+            shutil.copy(png, REPO / "docs" / "performance_time_per_particle_step.png")
+        print(table(results))
+        return 0
     if args.quick:
         args.cases = args.cases or ",".join(QUICK)
         args.reps = 1 if args.reps == 3 else args.reps
