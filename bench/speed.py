@@ -548,6 +548,8 @@ def main(argv=None):
             proc.kill()
             proc.wait()
     finish(results, cases, args)
+    if args.work is None:  # the temporary build folder: solvers, scenes, stats
+        shutil.rmtree(work, ignore_errors=True)
     return 0
 
 
