@@ -599,9 +599,16 @@ def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
                 runs[t].append(r)
                 msg = f"  rep {rep + 1} threads {t}: mdsl {r['particle_steps_per_s'] / 1e6:.3g} M p-steps/s"
                 if use_pysph:
-                    p = run_pysph(pysph_python, case.pysph, case.dx, t, pysph_steps, pysph_dir)
-                    pruns[t].append(p)
-                    msg += f", PySPH {p['particle_steps_per_s'] / 1e6:.3g} M ({p['n']} particles)"
+                    try:
+                        p = run_pysph(pysph_python, case.pysph, case.dx, t, pysph_steps, pysph_dir)
+                    except RuntimeError as e:  # one failed run: the case goes on without PySPH
+                        log(f"*** PySPH failed; the case goes on with mdsl alone: {e}")
+                        entry["pysph_error"] = str(e)[-2000:]
+                        use_pysph = False
+                        pruns = {k: [] for k in threads}
+                    else:
+                        pruns[t].append(p)
+                        msg += f", PySPH {p['particle_steps_per_s'] / 1e6:.3g} M ({p['n']} particles)"
                 log(msg)
         for t in threads:
             s = summarise(runs[t])
