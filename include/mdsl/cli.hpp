@@ -29,7 +29,7 @@ struct RunOptions {
     std::string out_dir;
     std::string csv_path;                 // empty: no CSV
     std::vector<std::string> csv_fields;  // extra CSV columns, validated
-    int threads = 0;                      // 0: OpenMP default
+    int threads = 0;                      // 0: the default (threads.hpp choose_threads)
     std::string stats_path;               // empty: no statistics file
     bool quiet = false;
     std::uint64_t max_snapshots = 100000;  // --max-snapshots: the most output times a run may have
@@ -111,8 +111,8 @@ inline int parse_threads(const std::string& text) {
     char* end = nullptr;
     const long v = std::strtol(text.c_str(), &end, 10);
     if (text.empty() || end != text.c_str() + text.size())
-        throw UsageError("--threads expects a whole number, got '" + text + "' (0 = OpenMP default)");
-    if (v < 0) throw UsageError("--threads must be 0 (OpenMP default) or more, got " + text);
+        throw UsageError("--threads expects a whole number, got '" + text + "' (0 = the default: OMP_NUM_THREADS, SLURM_CPUS_PER_TASK or the cores)");
+    if (v < 0) throw UsageError("--threads must be 0 (the default) or more, got " + text);
     if (errno == ERANGE || v > long(std::numeric_limits<int>::max())) return std::numeric_limits<int>::max();
     return int(v);
 }
@@ -192,8 +192,9 @@ inline std::string help_text(const SolverInfo& info) {
          info.out_dir + ")\n";
     h += "  --csv FILE         also write fluid particles to a CSV file (default: none)\n";
     h += "  --csv-fields LIST  extra CSV columns, comma-separated, from: " + fields + " (default: none)\n";
-    h += "  --threads N        OpenMP threads; 0 = OMP_NUM_THREADS or all cores; at most 4 per core are\n"
-         "                     used (default: 0)\n";
+    h += "  --threads N        OpenMP threads; 0 = the first of: OMP_NUM_THREADS, Slurm's\n"
+         "                     SLURM_CPUS_PER_TASK, the cores this process may use; at most 4 per core\n"
+         "                     are used; --stats records the count and where it came from (default: 0)\n";
     h += "  --stats FILE.json  write run statistics (steps, timings, particle counts, where fluid left the\n"
          "                     domain, fluid that passed through walls, and with a fixed time step how\n"
          "                     often it exceeded the CFL limit) as JSON (default: none)\n";

@@ -375,14 +375,16 @@ public:
         rho0_ = rho0;
         threads_ = threads.used;
         threads_requested_ = threads.requested;
+        threads_source_ = threads.source;
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: %dD weakly-compressible SPH from %s\n"
                          "  particles: %zu fluid + %zu wall; h = %g m, dx = %g m, c0 = %g m/s, %zu cells\n"
-                         "  run: t_end = %g s, output every %g s, %d thread%s%s%s\n",
+                         "  run: t_end = %g s, output every %g s, %d thread%s (%s)%s%s\n",
                          info_.scene_name.c_str(), info_.dim, info_.scene_file.c_str(), n_fluid_, n_boundary_,
                          static_cast<double>(h), static_cast<double>(dx), static_cast<double>(c0), n_cells,
                          options_.t_end, options_.every, threads_, threads_ == 1 ? "" : "s",
+                         threads_source_.empty() ? "--threads" : threads_source_.c_str(),
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
             if (removed > 0)
@@ -711,6 +713,8 @@ private:
         j.add("rho0", static_cast<double>(rho0_));
         j.add("threads", static_cast<std::int64_t>(threads_));
         j.add("threads_requested", static_cast<std::int64_t>(threads_requested_));
+        // Where the count came from: "--threads", "OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK", "cores".
+        j.add("threads_source", threads_source_);
         j.add("outputs", static_cast<std::uint64_t>(out.count()));
         j.add("xdmf", out.xdmf());
         j.add("csv", out.csv());
@@ -731,6 +735,7 @@ private:
     real mass_;
     real c0_ = 0, rho0_ = 0;
     int threads_ = 1, threads_requested_ = 1;
+    std::string threads_source_;
     std::size_t n_fluid_ = 0, n_boundary_ = 0;
     double particle_steps_ = 0, dt_min_ = inf(), dt_max_ = 0, max_speed_ = 0;
     bool cfl_compared_ = false;

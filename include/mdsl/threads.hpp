@@ -1,5 +1,5 @@
-// How many OpenMP threads a run uses: what --threads (or OMP_NUM_THREADS) asked for, capped at a
-// few per processor.
+// How many OpenMP threads a run uses: what --threads asked for, else OMP_NUM_THREADS, else Slurm's
+// SLURM_CPUS_PER_TASK, else the cores this process may use; capped at a few per processor.
 //
 // Why a cap: libgomp builds a team's bookkeeping on the stack of the thread that starts it, so a
 // team of 100 000 threads overflows the stack and the solver dies with a segfault before the
@@ -10,6 +10,10 @@
 // far below what breaks.
 #pragma once
 
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <limits>
 #include <string>
 
 #include "mdsl/config.hpp"
@@ -29,9 +33,12 @@ inline int processor_count() {
 }
 
 struct ThreadChoice {
-    int used = 1;       // threads the run starts with
-    int requested = 0;  // what was asked for: --threads N, or the OpenMP default for 0
-    std::string note;   // why `used` differs from `requested`; empty when it does not
+    int used = 1;        // threads the run starts with
+    int requested = 0;   // what was asked for: --threads N, or the default below for 0
+    std::string source;  // where `requested` came from: "--threads", "OMP_NUM_THREADS",
+                         // "SLURM_CPUS_PER_TASK" or "cores"
+    std::string note;    // why `used` differs from `requested`, or a variable that was ignored;
+                         // empty when there is nothing to say
 };
 
 // Whether this solver was built with OpenMP (mdslc --no-openmp, MDSL_OPENMP=OFF: it was not).
@@ -43,14 +50,77 @@ constexpr bool openmp_enabled() {
 #endif
 }
 
-// `requested` is --threads N (0: the OpenMP default, i.e. OMP_NUM_THREADS or all processors,
-// passed in as `openmp_default`).
-inline ThreadChoice choose_threads(int requested, int processors = processor_count(),
-                                   int openmp_default = max_threads(), bool openmp = openmp_enabled()) {
+// The environment variables the default thread count is read from; an unset variable is empty.
+struct ThreadEnvironment {
+    std::string omp_num_threads;      // OMP_NUM_THREADS: the user's own OpenMP setting
+    std::string slurm_cpus_per_task;  // SLURM_CPUS_PER_TASK: what a Slurm job was given (-c N)
+
+    static ThreadEnvironment current() {
+        auto get = [](const char* name) {
+            const char* v = std::getenv(name);
+            return std::string(v ? v : "");
+        };
+        return ThreadEnvironment{get("OMP_NUM_THREADS"), get("SLURM_CPUS_PER_TASK")};
+    }
+};
+
+namespace detail {
+// The thread count a variable holds: its first comma-separated entry (OMP_NUM_THREADS may list
+// one count per nesting level, as "4,2"), a whole number > 0 with optional blanks around it;
+// 0 when it is not one (unset, empty, "abc", "0", "-2", "1e3"). Counts beyond INT_MAX read as
+// INT_MAX, for the cap to deal with.
+inline int thread_count_in(const std::string& text) {
+    std::size_t k = 0;
+    while (k < text.size() && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+    long long v = 0;
+    bool digits = false;
+    while (k < text.size() && std::isdigit(static_cast<unsigned char>(text[k]))) {
+        v = std::min<long long>(v * 10 + (text[k] - '0'), std::numeric_limits<int>::max());
+        digits = true;
+        ++k;
+    }
+    while (k < text.size() && std::isspace(static_cast<unsigned char>(text[k]))) ++k;
+    if (!digits || (k < text.size() && text[k] != ',')) return 0;
+    return int(v);
+}
+}  // namespace detail
+
+// The thread count of a run. `requested` is --threads N; 0 (the default) takes, in this order,
+//   1. OMP_NUM_THREADS, where set: the user's explicit OpenMP setting;
+//   2. SLURM_CPUS_PER_TASK, where set: the cores a Slurm job step was given (srun -c N). Slurm
+//      binds the task to them, but a job run without binding would otherwise start one thread
+//      per core of the whole node and share the node with its neighbours' jobs;
+//   3. the cores this process may run on (its affinity mask: taskset, cgroups, a batch system).
+// A variable that holds no thread count (empty, "abc", "0") is passed over, with a note. The
+// result is capped at max_threads_per_processor per processor, with a note saying so.
+inline ThreadChoice choose_threads(int requested, const ThreadEnvironment& env = ThreadEnvironment::current(),
+                                   int processors = processor_count(), bool openmp = openmp_enabled()) {
     ThreadChoice c;
     const int procs = processors > 0 ? processors : 1;
+    std::string ignored;
+    auto take = [&](const char* name, const std::string& value) {
+        if (value.empty() || c.requested > 0) return;
+        const int n = detail::thread_count_in(value);
+        if (n > 0) {
+            c.requested = n;
+            c.source = name;
+        } else {
+            ignored += std::string(ignored.empty() ? "" : "; ") + name + "='" + value +
+                       "' is not a thread count and was ignored";
+        }
+    };
+    if (requested > 0) {
+        c.requested = requested;
+        c.source = "--threads";
+    } else {
+        take("OMP_NUM_THREADS", env.omp_num_threads);
+        take("SLURM_CPUS_PER_TASK", env.slurm_cpus_per_task);
+        if (c.requested == 0) {
+            c.requested = procs;
+            c.source = "cores";
+        }
+    }
     const bool from_option = requested > 0;
-    c.requested = from_option ? requested : openmp_default;
     if (!openmp) {
         c.used = 1;
         if (from_option && requested > 1)
@@ -58,15 +128,16 @@ inline ThreadChoice choose_threads(int requested, int processors = processor_cou
                      "OpenMP and runs on 1 thread";
         return c;
     }
+    c.note = ignored;
     const long limit = long(max_threads_per_processor) * long(procs);
     c.used = c.requested;
     if (long(c.requested) > limit) {
         c.used = int(limit);
         const std::string asked = from_option ? "--threads " + std::to_string(c.requested)
-                                              : "OMP_NUM_THREADS (" + std::to_string(c.requested) + " threads)";
-        c.note = asked + " is more than " + std::to_string(max_threads_per_processor) + " threads per processor (" +
-                 std::to_string(procs) + " processor" + (procs == 1 ? "" : "s") + " here); using " +
-                 std::to_string(c.used) + " threads";
+                                              : c.source + " (" + std::to_string(c.requested) + " threads)";
+        c.note += std::string(c.note.empty() ? "" : "; ") + asked + " is more than " +
+                  std::to_string(max_threads_per_processor) + " threads per processor (" + std::to_string(procs) +
+                  " processor" + (procs == 1 ? "" : "s") + " here); using " + std::to_string(c.used) + " threads";
     }
     if (c.used < 1) c.used = 1;
     return c;

@@ -132,6 +132,7 @@ TEST_CASE("CLI --help prints everything and asks the caller to exit", "[cli]") {
                           "--csv ", "--csv-fields", "--threads", "--stats", "--quiet", "--help", "default: 2)",
                           "default: 0.02)", "default: out/dam_break)", "ParaView", "XDMF", ".h5", "t,id,x,y,rho",
                           "vx, vy, p, speed, kind", "Exit status", "0 ", "1 ", "3 ", "/fluid", "/walls",
-                          "connectivity", "'XDMF Reader'", "'Xdmf3ReaderT'", "dam_break_NNNNN.xmf"})
+                          "connectivity", "'XDMF Reader'", "'Xdmf3ReaderT'", "dam_break_NNNNN.xmf",
+                          "OMP_NUM_THREADS, Slurm's\n                     SLURM_CPUS_PER_TASK, the cores"})
         CHECK_THAT(help, Catch::Contains(s));
 }

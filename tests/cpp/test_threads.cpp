@@ -1,51 +1,114 @@
-// The thread count of a run: what was asked for, capped at a few per processor with a note.
+// The thread count of a run: --threads, else OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the
+// cores; capped at a few per processor with a note.
 #include <catch2/catch.hpp>
 
 #include <climits>
+#include <cstdlib>
 
 #include "mdsl/threads.hpp"
 
+namespace {
+mdsl::ThreadEnvironment env(const char* omp, const char* slurm) { return mdsl::ThreadEnvironment{omp, slurm}; }
+const mdsl::ThreadEnvironment unset = env("", "");
+}  // namespace
+
 TEST_CASE("choose_threads keeps sane requests and caps absurd ones with a note", "[threads]") {
     // --threads N within the cap: used as given, no note.
-    auto c = mdsl::choose_threads(3, /*processors=*/2, /*openmp_default=*/2);
+    auto c = mdsl::choose_threads(3, unset, /*processors=*/2);
     CHECK(c.used == 3);
     CHECK(c.requested == 3);
+    CHECK(c.source == "--threads");
     CHECK(c.note.empty());
-    c = mdsl::choose_threads(8, 2, 2);  // exactly 4 per processor
+    c = mdsl::choose_threads(8, unset, 2);  // exactly 4 per processor
     CHECK(c.used == 8);
     CHECK(c.note.empty());
 
     // One more than the cap, far more, and the largest int: capped at 4 per processor, and the
     // note says what was asked, the processor count and what is used.
     for (const int asked : {9, 100000, INT_MAX}) {
-        c = mdsl::choose_threads(asked, 2, 2);
+        c = mdsl::choose_threads(asked, unset, 2);
         CHECK(c.used == 8);
         CHECK(c.requested == asked);
         CHECK_THAT(c.note, Catch::Contains("--threads " + std::to_string(asked)) &&
                                Catch::Contains("2 processors") && Catch::Contains("using 8 threads"));
     }
 
-    // --threads 0: the OpenMP default (OMP_NUM_THREADS), capped the same way.
-    c = mdsl::choose_threads(0, 16, 16);
-    CHECK(c.used == 16);
-    CHECK(c.note.empty());
-    c = mdsl::choose_threads(0, 1, 100000);
+    // A default from the environment is capped the same way, and the note names the variable.
+    c = mdsl::choose_threads(0, env("100000", ""), 1);
     CHECK(c.used == 4);
     CHECK_THAT(c.note, Catch::Contains("OMP_NUM_THREADS") && Catch::Contains("1 processor here") &&
                            Catch::Contains("using 4 threads"));
+    c = mdsl::choose_threads(0, env("", "64"), 2);
+    CHECK(c.used == 8);
+    CHECK_THAT(c.note, Catch::Contains("SLURM_CPUS_PER_TASK (64 threads)"));
 
     // Nonsense from the system never gives fewer than one thread.
-    CHECK(mdsl::choose_threads(0, 0, 0).used == 1);
-    CHECK(mdsl::choose_threads(5, 0, 1).used == 4);
+    CHECK(mdsl::choose_threads(0, unset, 0).used == 1);
+    CHECK(mdsl::choose_threads(5, unset, 0).used == 4);
 
     // A solver built without OpenMP runs on one thread, and says so when asked for more.
-    c = mdsl::choose_threads(8, 4, 1, /*openmp=*/false);
+    c = mdsl::choose_threads(8, unset, 4, /*openmp=*/false);
     CHECK(c.used == 1);
     CHECK_THAT(c.note, Catch::Contains("without OpenMP"));
-    CHECK(mdsl::choose_threads(0, 4, 1, false).note.empty());
-    CHECK(mdsl::choose_threads(1, 4, 1, false).note.empty());
+    CHECK(mdsl::choose_threads(0, env("3", "5"), 4, false).note.empty());
+    CHECK(mdsl::choose_threads(0, env("3", "5"), 4, false).used == 1);
+    CHECK(mdsl::choose_threads(1, unset, 4, false).note.empty());
 
     // This machine: at least one processor, and the cap is 4 per processor.
     CHECK(mdsl::processor_count() >= 1);
     if (mdsl::openmp_enabled()) CHECK(mdsl::choose_threads(INT_MAX).used == 4 * mdsl::processor_count());
+}
+
+TEST_CASE("the default thread count: --threads, then OMP_NUM_THREADS, then SLURM_CPUS_PER_TASK, then the cores",
+          "[threads]") {
+    // Each source wins over every later one (counts chosen distinct, so a swapped order fails).
+    auto c = mdsl::choose_threads(2, env("3", "5"), 16);
+    CHECK(c.used == 2);
+    CHECK(c.source == "--threads");
+    c = mdsl::choose_threads(0, env("3", "5"), 16);
+    CHECK(c.used == 3);
+    CHECK(c.source == "OMP_NUM_THREADS");
+    c = mdsl::choose_threads(0, env("", "5"), 16);
+    CHECK(c.used == 5);
+    CHECK(c.source == "SLURM_CPUS_PER_TASK");
+    c = mdsl::choose_threads(0, unset, 16);
+    CHECK(c.used == 16);
+    CHECK(c.source == "cores");
+    CHECK(c.note.empty());
+
+    // OMP_NUM_THREADS as OpenMP spells it: a list per nesting level (the first is this level's),
+    // blanks around the number.
+    CHECK(mdsl::choose_threads(0, env("4,2", "5"), 16).used == 4);
+    CHECK(mdsl::choose_threads(0, env(" 6 ", "5"), 16).used == 6);
+
+    // A variable that holds no thread count is passed over for the next source, with a note.
+    for (const char* bad : {"abc", "0", "-2", "1e3", "2x", " ", ","}) {
+        c = mdsl::choose_threads(0, env(bad, "5"), 16);
+        CHECK(c.used == 5);
+        CHECK(c.source == "SLURM_CPUS_PER_TASK");
+        CHECK_THAT(c.note, Catch::Contains("OMP_NUM_THREADS='" + std::string(bad) + "' is not a thread count"));
+        c = mdsl::choose_threads(0, env("", bad), 16);
+        CHECK(c.used == 16);
+        CHECK(c.source == "cores");
+        CHECK_THAT(c.note, Catch::Contains("SLURM_CPUS_PER_TASK='"));
+    }
+    // A count the processors cannot take is still the user's choice: capped, not passed over.
+    c = mdsl::choose_threads(0, env("", "99"), 2);
+    CHECK(c.used == 8);
+    CHECK(c.source == "SLURM_CPUS_PER_TASK");
+
+    // The process's own environment is what the default reads (restored afterwards).
+    const char* omp_was = std::getenv("OMP_NUM_THREADS");
+    const char* slurm_was = std::getenv("SLURM_CPUS_PER_TASK");
+    const std::string omp_old = omp_was ? omp_was : "", slurm_old = slurm_was ? slurm_was : "";
+    ::setenv("OMP_NUM_THREADS", "3", 1);
+    ::setenv("SLURM_CPUS_PER_TASK", "2", 1);
+    CHECK(mdsl::ThreadEnvironment::current().omp_num_threads == "3");
+    CHECK(mdsl::choose_threads(0, mdsl::ThreadEnvironment::current(), 16).source == "OMP_NUM_THREADS");
+    ::unsetenv("OMP_NUM_THREADS");
+    CHECK(mdsl::choose_threads(0, mdsl::ThreadEnvironment::current(), 16).used == 2);
+    ::unsetenv("SLURM_CPUS_PER_TASK");
+    CHECK(mdsl::choose_threads(0, mdsl::ThreadEnvironment::current(), 16).source == "cores");
+    if (omp_was) ::setenv("OMP_NUM_THREADS", omp_old.c_str(), 1);
+    if (slurm_was) ::setenv("SLURM_CPUS_PER_TASK", slurm_old.c_str(), 1);
 }

@@ -60,6 +60,37 @@ def test_absurd_thread_counts_are_capped_not_a_crash(build_solver, tmp_path, how
     assert stats["status"] == "ok" and stats["threads"] == cap
 
 
+@pytest.mark.parametrize("option, omp, slurm, used, source", [
+    ("1", "2", "3", 1, "--threads"),
+    (None, "2", "3", 2, "OMP_NUM_THREADS"),
+    (None, None, "3", 3, "SLURM_CPUS_PER_TASK"),
+    (None, "zero", "3", 3, "SLURM_CPUS_PER_TASK"),
+    (None, None, None, None, "cores"),
+])
+def test_default_thread_count_order(build_solver, tmp_path, option, omp, slurm, used, source):
+    """Without --threads the count is OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the cores
+    of the affinity mask; the stats say which (counts differ per source, so a swapped order
+    fails)."""
+    solver = build_solver(SEED)
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK")}
+    if omp is not None:
+        env["OMP_NUM_THREADS"] = omp
+    if slurm is not None:
+        env["SLURM_CPUS_PER_TASK"] = slurm
+    args = ["--t-end", "0.0005", "--every", "0.0005", "--out", "", "--stats", "s.json"]
+    if option is not None:
+        args += ["--threads", option]
+    result = subprocess.run([str(solver.exe), *args], cwd=tmp_path, capture_output=True, text=True,
+                            env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert stats["threads_source"] == source
+    assert stats["threads"] == (used if used is not None else cores())
+    assert f"({source})" in result.stderr  # the banner says it too
+    if omp == "zero":
+        assert "OMP_NUM_THREADS='zero' is not a thread count" in result.stderr
+
+
 # --- outputs that would be lost ---------------------------------------------------------------
 
 def _same_file_spellings(tmp):
