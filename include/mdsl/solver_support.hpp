@@ -376,6 +376,7 @@ public:
         threads_ = threads.used;
         threads_requested_ = threads.requested;
         threads_source_ = threads.source;
+        wait_policy_ = current_wait_policy();
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: %dD weakly-compressible SPH from %s\n"
@@ -715,6 +716,10 @@ private:
         j.add("threads_requested", static_cast<std::int64_t>(threads_requested_));
         // Where the count came from: "--threads", "OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK", "cores".
         j.add("threads_source", threads_source_);
+        // How idle threads waited (threads.hpp WaitPolicy): "passive" from "mdsl default" unless
+        // the user set OMP_WAIT_POLICY or GOMP_SPINCOUNT.
+        j.add("wait_policy", wait_policy_.value);
+        j.add("wait_policy_source", wait_policy_.source);
         j.add("outputs", static_cast<std::uint64_t>(out.count()));
         j.add("xdmf", out.xdmf());
         j.add("csv", out.csv());
@@ -736,6 +741,7 @@ private:
     real c0_ = 0, rho0_ = 0;
     int threads_ = 1, threads_requested_ = 1;
     std::string threads_source_;
+    WaitPolicy wait_policy_;
     std::size_t n_fluid_ = 0, n_boundary_ = 0;
     double particle_steps_ = 0, dt_min_ = inf(), dt_max_ = 0, max_speed_ = 0;
     bool cfl_compared_ = false;

@@ -16,6 +16,10 @@
 #include <limits>
 #include <string>
 
+#if defined(__linux__)
+#include <unistd.h>
+#endif
+
 #include "mdsl/config.hpp"
 
 namespace mdsl {
@@ -141,6 +145,60 @@ inline ThreadChoice choose_threads(int requested, const ThreadEnvironment& env =
     }
     if (c.used < 1) c.used = 1;
     return c;
+}
+
+// How idle OpenMP threads wait, and who chose it.
+//
+// libgomp's default (OMP_WAIT_POLICY unset) is to spin for about 300 000 iterations at every
+// barrier before sleeping. A step of this solver has some 35 parallel regions (one per stage:
+// the grid's counting sort, the reorder, the sweeps, the integrator's updates), so the threads
+// never sleep. On a node where another CPU-bound process runs, a spinning thread keeps its core
+// busy and its partner, sharing a core with the other process, waits a whole scheduler slice at
+// every barrier: measured on a 2-core machine with one competing process, 2 threads took 4x as
+// long as 1 (docs/design.md, "Threads"). A passive policy puts a waiting thread to
+// sleep at once; it then wakes with the scheduler's credit of a thread that slept and the run
+// keeps its speed-up. On a quiet node the cost is a futex wake per region, within the noise.
+//
+// libgomp reads its environment once, when it is loaded, before main and before any constructor
+// of the program, so the solver cannot set the policy for itself in-process. Instead main() calls
+// apply_wait_policy_default() first: when neither OMP_WAIT_POLICY nor GOMP_SPINCOUNT is set, it
+// sets OMP_WAIT_POLICY=passive and executes the solver again (same pid, arguments and open
+// files), with a marker so that it does so once. A policy the user set is never touched, and
+// MDSL_WAIT_POLICY_DEFAULT=0 keeps libgomp's own default.
+struct WaitPolicy {
+    std::string value;   // "passive", "active", or GOMP_SPINCOUNT's value; "libgomp default"
+    std::string source;  // "mdsl default", "OMP_WAIT_POLICY", "GOMP_SPINCOUNT", or "none"
+};
+
+constexpr const char* wait_policy_marker = "MDSL_WAIT_POLICY_DEFAULT";
+
+// What the run's threads wait with, read from the environment (after apply_wait_policy_default).
+inline WaitPolicy current_wait_policy() {
+    auto get = [](const char* name) {
+        const char* v = std::getenv(name);
+        return std::string(v ? v : "");
+    };
+    const std::string policy = get("OMP_WAIT_POLICY"), spin = get("GOMP_SPINCOUNT");
+    if (!policy.empty() && get(wait_policy_marker) == "1") return {policy, "mdsl default"};
+    if (!spin.empty()) return {"GOMP_SPINCOUNT=" + spin, "GOMP_SPINCOUNT"};
+    if (!policy.empty()) return {policy, "OMP_WAIT_POLICY"};
+    return {"libgomp default", "none"};
+}
+
+// Called first thing in main(): see WaitPolicy. Returns only when no re-execution was needed (or
+// it failed, in which case the run goes on with libgomp's default policy).
+inline void apply_wait_policy_default(char** argv) {
+#if defined(_OPENMP) && defined(__linux__)
+    if (std::getenv(wait_policy_marker)) return;  // already done (or the user asked us not to)
+    if (std::getenv("OMP_WAIT_POLICY") || std::getenv("GOMP_SPINCOUNT")) return;  // the user's choice
+    if (::setenv("OMP_WAIT_POLICY", "passive", 1) != 0 || ::setenv(wait_policy_marker, "1", 1) != 0) return;
+    ::execv("/proc/self/exe", argv);
+    // Still here: the exec failed (no /proc). Run on with what libgomp already chose.
+    ::unsetenv("OMP_WAIT_POLICY");
+    ::unsetenv(wait_policy_marker);
+#else
+    (void)argv;
+#endif
 }
 
 }  // namespace mdsl

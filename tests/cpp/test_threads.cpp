@@ -112,3 +112,38 @@ TEST_CASE("the default thread count: --threads, then OMP_NUM_THREADS, then SLURM
     if (omp_was) ::setenv("OMP_NUM_THREADS", omp_old.c_str(), 1);
     if (slurm_was) ::setenv("SLURM_CPUS_PER_TASK", slurm_old.c_str(), 1);
 }
+
+TEST_CASE("the wait policy: the user's OMP_WAIT_POLICY or GOMP_SPINCOUNT wins over mdsl's passive default",
+          "[threads]") {
+    const char* names[] = {"OMP_WAIT_POLICY", "GOMP_SPINCOUNT", mdsl::wait_policy_marker};
+    std::string saved[3];
+    bool had[3];
+    for (int k = 0; k < 3; ++k) {
+        const char* v = std::getenv(names[k]);
+        had[k] = v != nullptr;
+        saved[k] = v ? v : "";
+        ::unsetenv(names[k]);
+    }
+    auto policy = [] {
+        const auto w = mdsl::current_wait_policy();
+        return w.value + " / " + w.source;
+    };
+    CHECK(policy() == "libgomp default / none");
+    ::setenv("OMP_WAIT_POLICY", "passive", 1);
+    ::setenv(mdsl::wait_policy_marker, "1", 1);  // as apply_wait_policy_default leaves it
+    CHECK(policy() == "passive / mdsl default");
+    ::unsetenv(mdsl::wait_policy_marker);
+    ::setenv("OMP_WAIT_POLICY", "active", 1);
+    CHECK(policy() == "active / OMP_WAIT_POLICY");
+    ::setenv("GOMP_SPINCOUNT", "10000", 1);  // libgomp: GOMP_SPINCOUNT overrides the policy's count
+    CHECK(policy() == "GOMP_SPINCOUNT=10000 / GOMP_SPINCOUNT");
+    // A policy already set: apply_wait_policy_default returns without executing anything.
+    char arg0[] = "not-a-program";
+    char* argv[] = {arg0, nullptr};
+    mdsl::apply_wait_policy_default(argv);
+    CHECK(std::string(std::getenv("OMP_WAIT_POLICY")) == "active");
+    for (int k = 0; k < 3; ++k) {
+        if (had[k]) ::setenv(names[k], saved[k].c_str(), 1);
+        else ::unsetenv(names[k]);
+    }
+}

@@ -439,6 +439,9 @@ mdsl::SnapshotData snapshot(Particles& particles, double t, std::uint64_t step) 
 
 // --- The run: command line, time loop, outputs, summary ------------------------------------------
 int main(int argc, char** argv) {
+    // Idle threads sleep instead of spinning unless the user chose otherwise: the process runs
+    // itself again once with OMP_WAIT_POLICY=passive (include/mdsl/threads.hpp, WaitPolicy).
+    mdsl::apply_wait_policy_default(argv);
     using namespace scene;
     mdsl::SolverInfo info;
     info.program = argc > 0 ? argv[0] : "dam_break";

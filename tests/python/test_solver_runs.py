@@ -91,6 +91,36 @@ def test_default_thread_count_order(build_solver, tmp_path, option, omp, slurm, 
         assert "OMP_NUM_THREADS='zero' is not a thread count" in result.stderr
 
 
+@pytest.mark.parametrize("env_set, policy, source, libgomp_sees", [
+    ({}, "passive", "mdsl default", "PASSIVE"),
+    ({"OMP_WAIT_POLICY": "active"}, "active", "OMP_WAIT_POLICY", "ACTIVE"),
+    ({"GOMP_SPINCOUNT": "1000"}, "GOMP_SPINCOUNT=1000", "GOMP_SPINCOUNT", None),
+    ({"MDSL_WAIT_POLICY_DEFAULT": "0"}, "libgomp default", "none", None),
+])
+def test_idle_threads_sleep_unless_the_user_chose(build_solver, tmp_path, env_set, policy, source, libgomp_sees):
+    """Spinning threads made 2 threads 4-10x slower than 1 beside another CPU-bound process; the
+    solver runs itself again with OMP_WAIT_POLICY=passive unless the user set a policy (which
+    wins). OMP_DISPLAY_ENV shows what libgomp itself read in the process that runs."""
+    solver = build_solver(SEED)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "MDSL_WAIT_POLICY_DEFAULT")}
+    env.update(env_set)
+    env["OMP_DISPLAY_ENV"] = "true"
+    result = subprocess.run([str(solver.exe), "--t-end", "0.0005", "--every", "0.0005", "--out", "",
+                             "--stats", "s.json", "--threads", "2"], cwd=tmp_path, capture_output=True,
+                            text=True, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert (stats["wait_policy"], stats["wait_policy_source"]) == (policy, source)
+    seen = [line.split("=")[1].strip().strip("'") for line in result.stderr.splitlines()
+            if line.strip().startswith("OMP_WAIT_POLICY")]
+    assert seen, result.stderr[-2000:]
+    if libgomp_sees:
+        assert seen[-1] == libgomp_sees  # the last process, the one that ran
+    # Re-executed once at most, and only when nothing was set.
+    assert len(seen) == (2 if source == "mdsl default" else 1)
+
+
 # --- outputs that would be lost ---------------------------------------------------------------
 
 def _same_file_spellings(tmp):
