@@ -337,20 +337,19 @@ private:
         } else {
             compute_keys(pos, 0, n);
         }
-        hist_.resize(std::max(hist_.size(), n_bins));
+        // The counting sort in cell_start_ itself, without a histogram beside it (4 bytes per
+        // cell less): count bin c into start[c + 1], scan so that start[c] is where bin c begins,
+        // scatter with start[c] as bin c's cursor (it ends where bin c + 1 began), then move every
+        // entry up by one place.
         const std::uint32_t* MDSL_RESTRICT keys = keys_.data();
-        std::uint32_t* MDSL_RESTRICT next = hist_.data();
-        std::fill(next, next + n_bins, 0u);
-        for (std::size_t i = 0; i < n; ++i) ++next[keys[i]];
-        std::uint32_t run = 0;
-        for (std::size_t c = 0; c < n_bins; ++c) {
-            cell_start_[c] = run;
-            const std::uint32_t count = next[c];
-            next[c] = run;  // becomes the next free slot of bin c
-            run += count;
-        }
+        std::uint32_t* MDSL_RESTRICT start = cell_start_.data();
+        std::fill(start, start + n_bins + 1, 0u);
+        for (std::size_t i = 0; i < n; ++i) ++start[keys[i] + 1];
+        for (std::size_t c = 1; c <= n_bins; ++c) start[c] += start[c - 1];
         std::uint32_t* MDSL_RESTRICT order = order_.data();
-        for (std::size_t i = 0; i < n; ++i) order[next[keys[i]]++] = std::uint32_t(i);
+        for (std::size_t i = 0; i < n; ++i) order[start[keys[i]]++] = std::uint32_t(i);
+        for (std::size_t c = n_bins; c > 0; --c) start[c] = start[c - 1];
+        start[0] = 0;
     }
 
     // Each thread counts and later scatters its own contiguous block of points into its own
@@ -412,7 +411,7 @@ private:
     std::vector<std::uint32_t> keys_;        // bin of each input point
     std::vector<std::uint32_t> order_;       // sorted place -> input index
     std::vector<std::uint32_t> cell_start_;  // n_cells + 2 entries: cells, outside bin, end
-    std::vector<std::uint32_t> hist_;        // threads x bins counters, then write cursors
+    std::vector<std::uint32_t> hist_;        // threads x bins counters, then write cursors (parallel build)
     std::vector<std::uint32_t> partial_;     // per-thread bin totals for the scan
 };
 

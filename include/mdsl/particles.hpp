@@ -107,7 +107,15 @@ struct Particles {
     // kept (the grid sorts particles that left the domain to the end). With `keep_rates` the
     // rates (acceleration, density rate) travel with the particles too: for a move between two
     // steps that the next step's scheme reads them across (particle shifting).
+    //
+    // Each real array is gathered into `pressure` and swapped with it, so pressure ends up holding
+    // a stale buffer: it is only ever written before it is read (the equation of state's pass,
+    // and the snapshot's refresh), so it doubles as the permutation's scratch and the particles
+    // carry no separate n-long scratch array of reals (8 bytes per particle).
     void reorder(const std::vector<std::uint32_t>& order, std::size_t n_keep, bool keep_rates = false) {
+        // Whether the terms are sized for another count (or not yet at all): p_rho2 is resized
+        // with pressure and never used as scratch.
+        const bool resize = p_rho2.size() != n_keep;
         if (keep_rates) {
             for (int d = 0; d < Dim; ++d) permute(acc[d], order, n_keep);
             permute(drho, order, n_keep);
@@ -124,7 +132,8 @@ struct Particles {
         for (auto& c : carried) permute(c, order, n_keep);
         permute(id, order, n_keep);
         permute(kind, order, n_keep);
-        if (pressure.size() != n_keep) {
+        pressure.resize(n_keep);  // a stale permuted buffer; recomputed before it is read
+        if (resize) {
             if (keep_rates) resize_terms();
             else resize_rates();
         }
@@ -142,11 +151,10 @@ struct Particles {
 
 private:
     std::vector<real*> field_ptrs_;
-    std::vector<real> scratch_real_;
     std::vector<std::uint32_t> scratch_u32_;
     std::vector<std::uint8_t> scratch_u8_;
 
-    std::vector<real>& scratch(real*) { return scratch_real_; }
+    std::vector<real>& scratch(real*) { return pressure; }
     std::vector<std::uint32_t>& scratch(std::uint32_t*) { return scratch_u32_; }
     std::vector<std::uint8_t>& scratch(std::uint8_t*) { return scratch_u8_; }
 

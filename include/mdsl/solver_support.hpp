@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__unix__)
+#include <sys/resource.h>
+#endif
+
 #include "cli.hpp"
 #include "config.hpp"
 #include "io/csv.hpp"
@@ -653,6 +657,14 @@ private:
     }
     double rate(double wall) const { return wall > 0 ? particle_steps_ / wall : 0.0; }
 
+    static double peak_rss_bytes() {
+#if defined(__unix__)
+        struct rusage usage {};
+        if (getrusage(RUSAGE_SELF, &usage) == 0) return double(usage.ru_maxrss) * 1024.0;  // Linux: KiB
+#endif
+        return 0;
+    }
+
     JsonObject common(double t, std::uint64_t steps, double wall, std::size_t n_fluid_now, const char* status,
                       const Outputs& out) const {
         JsonObject j;
@@ -666,6 +678,13 @@ private:
         j.add("t_end", t);
         j.add("wall_s", wall);
         j.add("particle_steps_per_s", rate(wall));
+        // The process's peak resident memory so far (getrusage ru_maxrss; 0 where unknown), and
+        // per particle of the start. It includes the fixed cost of the process (the libraries:
+        // about 11 MB here, HDF5 and what it links; HDF5's own state once a snapshot is written,
+        // about 4.5 MB more), which dominates small runs.
+        const double peak = peak_rss_bytes();
+        j.add("peak_rss_bytes", peak);
+        j.add("peak_rss_bytes_per_particle", n_fluid_ + n_boundary_ > 0 ? peak / double(n_fluid_ + n_boundary_) : 0.0);
         j.add("mass_initial", static_cast<double>(mass_) * static_cast<double>(n_fluid_));
         j.add("mass_final", static_cast<double>(mass_) * static_cast<double>(n_fluid_now));
         j.add("mass_removed", static_cast<double>(mass_) * static_cast<double>(removed));

@@ -299,6 +299,16 @@ TEST_CASE("SnapshotWriter in 3D, with no walls and with no particles", "[io][hdf
     CHECK(resolve(tmp.str(), "cube.xdmf").size() == 3);
 }
 
+TEST_CASE("SnapshotWriter writes datasets larger than its conversion slab, whole and in order", "[io][hdf5]") {
+    // 50 000 particles, a third of them walls: the fluid block spans three slabs of 16 384 rows,
+    // the walls two, neither a multiple of the slab; every value reads back in its row.
+    mdsl_test::TempDir tmp("h5_slabs");
+    mdsl::SnapshotWriter writer(tmp.str(), "big");
+    const Particles big(50000, 3, 2.0), big2(40000, 2, -1.0);
+    check_file(writer.write(big.view(0.5, 7)), big, 0.5, 7);
+    check_file(writer.write(big2.view(0.75, 8)), big2, 0.75, 8);
+}
+
 TEST_CASE("SnapshotWriter: the index stays whole and its cost per snapshot does not grow", "[io][hdf5]") {
     // 299 snapshots reach groups of 10 and of 100, and the longest index below 1000. After every one the index must resolve to all
     // snapshots so far, in order, through files that exist; and the XDMF bytes written for a

@@ -121,6 +121,16 @@ def test_idle_threads_sleep_unless_the_user_chose(build_solver, tmp_path, env_se
     assert len(seen) == (2 if source == "mdsl default" else 1)
 
 
+def test_stats_report_peak_memory(build_solver, tmp_path):
+    """--stats gives the process's peak resident memory (getrusage), in bytes and per particle."""
+    solver = build_solver(SEED)
+    _, stats = solver.run_with_stats(tmp_path, "--t-end", "0.0005", "--every", "0.0005", "--out", "out",
+                                     "--threads", "1")
+    n = stats["n_fluid"] + stats["n_boundary"]
+    assert 4e6 < stats["peak_rss_bytes"] < 2e9  # the libraries alone are several MB
+    assert stats["peak_rss_bytes_per_particle"] == pytest.approx(stats["peak_rss_bytes"] / n)
+
+
 # --- outputs that would be lost ---------------------------------------------------------------
 
 def _same_file_spellings(tmp):

@@ -249,10 +249,12 @@ private:
     // particles every step; sorted, row i of a block is the same particle from one snapshot to
     // the next as long as none leaves).
     Blocks sort_into_blocks(const SnapshotData& s) {
+        if (s.n > std::size_t(std::numeric_limits<std::uint32_t>::max()))
+            throw std::length_error("SnapshotWriter: more than 2^32-1 particles");
         order_.resize(s.n);
-        std::iota(order_.begin(), order_.end(), std::size_t(0));
+        std::iota(order_.begin(), order_.end(), std::uint32_t(0));
         auto is_wall = [&](std::size_t i) { return s.kind[i] != SnapshotData::fluid; };
-        std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+        std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
             return std::make_pair(is_wall(a), s.id[a]) < std::make_pair(is_wall(b), s.id[b]);
         });
         const std::size_t n_fluid =
@@ -264,16 +266,31 @@ private:
         throw std::runtime_error("cannot write snapshot '" + path + "': " + what + detail::h5_error_text());
     }
 
+    // A dataset of dims[0] rows of `cols` values each (rank 1: cols = 1), written in slabs of
+    // slab_rows rows: fill(buf, r0, r1) puts rows [r0, r1) into buf. The conversion buffer is
+    // one slab, not the whole dataset: a snapshot costs O(slab) memory beyond the particles,
+    // where whole-dataset buffers cost 45 bytes per particle at the run's peak.
+    template <class T, class Fill>
     void write_dataset(hid_t group, const char* name, int rank, const hsize_t* dims, hid_t file_type,
-                       hid_t mem_type, const void* data, const std::string& path) const {
+                       hid_t mem_type, std::vector<T>& buf, Fill&& fill, const std::string& path) const {
         detail::H5Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
         if (!space.ok()) fail(std::string("cannot create dataspace for ") + name, path);
         detail::H5Handle set(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                              H5Dclose);
         if (!set.ok()) fail(std::string("cannot create dataset ") + name, path);
+        const std::size_t rows = std::size_t(dims[0]);
+        const std::size_t cols = rank == 2 ? std::size_t(dims[1]) : 1;
         // Zero particles: an empty dataset, nothing to transfer.
-        if (dims[0] > 0 && H5Dwrite(set.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0)
-            fail(std::string("cannot write dataset ") + name, path);
+        for (std::size_t r0 = 0; r0 < rows; r0 += slab_rows) {
+            const std::size_t r1 = std::min(rows, r0 + slab_rows);
+            buf.resize((r1 - r0) * cols);
+            fill(buf.data(), r0, r1);
+            const hsize_t start[2] = {hsize_t(r0), 0}, count[2] = {hsize_t(r1 - r0), hsize_t(cols)};
+            detail::H5Handle mem(H5Screate_simple(rank, count, nullptr), H5Sclose);
+            if (!mem.ok() || H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr) < 0 ||
+                H5Dwrite(set.get(), mem_type, mem.get(), space.get(), H5P_DEFAULT, buf.data()) < 0)
+                fail(std::string("cannot write dataset ") + name, path);
+        }
         if (!set.release()) fail(std::string("cannot close dataset ") + name, path);
     }
 
@@ -286,38 +303,38 @@ private:
             fail(std::string("cannot write attribute ") + name, path);
     }
 
-    // The block's rows of a vector field as m x 3 doubles, point-major, components past dim = 0.
-    const double* gather_xyz(const std::array<const real*, 3>& comp, const SnapshotData& s, const Block& b) {
-        xyz_.assign(3 * b.size(), 0.0);
-        for (int d = 0; d < s.dim; ++d) {
-            const real* src = comp[std::size_t(d)];
-            for (std::size_t j = 0; j < b.size(); ++j) xyz_[3 * j + std::size_t(d)] = double(src[order_[b.begin + j]]);
-        }
-        return xyz_.data();
-    }
-
-    template <class T, class Out>
-    const Out* gather(const T* src, const Block& b, std::vector<Out>& out) const {
-        out.resize(b.size());
-        for (std::size_t j = 0; j < b.size(); ++j) out[j] = static_cast<Out>(src[order_[b.begin + j]]);
-        return out.data();
-    }
-
     void write_block(hid_t file, const SnapshotData& s, const Block& b, const std::string& path) {
         detail::H5Handle group(H5Gcreate2(file, b.name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
         if (!group.ok()) fail(std::string("cannot create group ") + b.name, path);
         const hid_t g = group.get();
         const hsize_t vec_dims[2] = {hsize_t(b.size()), 3};
         const hsize_t dims[1] = {hsize_t(b.size())};
-        write_dataset(g, "position", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather_xyz(s.pos, s, b), path);
-        write_dataset(g, "velocity", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather_xyz(s.vel, s, b), path);
-        write_dataset(g, "density", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather(s.density, b, scalar_), path);
-        write_dataset(g, "pressure", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, gather(s.pressure, b, scalar_), path);
-        write_dataset(g, "id", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, gather(s.id, b, index_), path);
-        write_dataset(g, "kind", 1, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, gather(s.kind, b, kind_), path);
-        index_.resize(b.size());
-        std::iota(index_.begin(), index_.end(), std::uint32_t(0));
-        write_dataset(g, "connectivity", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, index_.data(), path);
+        const std::uint32_t* rows = order_.data() + b.begin;
+        // Rows [r0, r1) of the block of a vector field as 3 doubles each, components past dim = 0.
+        auto xyz = [&](const std::array<const real*, 3>& comp) {
+            return [&, comp](double* out, std::size_t r0, std::size_t r1) {
+                for (std::size_t j = r0; j < r1; ++j)
+                    for (std::size_t d = 0; d < 3; ++d)
+                        out[3 * (j - r0) + d] = int(d) < s.dim ? double(comp[d][rows[j]]) : 0.0;
+            };
+        };
+        auto column = [&](auto* src) {
+            return [&, src](auto* out, std::size_t r0, std::size_t r1) {
+                using Out = std::remove_pointer_t<decltype(out)>;
+                for (std::size_t j = r0; j < r1; ++j) out[j - r0] = static_cast<Out>(src[rows[j]]);
+            };
+        };
+        write_dataset(g, "position", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, real_buf_, xyz(s.pos), path);
+        write_dataset(g, "velocity", 2, vec_dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, real_buf_, xyz(s.vel), path);
+        write_dataset(g, "density", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, real_buf_, column(s.density), path);
+        write_dataset(g, "pressure", 1, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, real_buf_, column(s.pressure), path);
+        write_dataset(g, "id", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, index_, column(s.id), path);
+        write_dataset(g, "kind", 1, dims, H5T_STD_U8LE, H5T_NATIVE_UINT8, kind_, column(s.kind), path);
+        write_dataset(g, "connectivity", 1, dims, H5T_STD_U32LE, H5T_NATIVE_UINT32, index_,
+                      [](std::uint32_t* out, std::size_t r0, std::size_t r1) {
+                          for (std::size_t j = r0; j < r1; ++j) out[j - r0] = std::uint32_t(j);
+                      },
+                      path);
         if (!group.release()) fail(std::string("cannot close group ") + b.name, path);
     }
 
@@ -458,8 +475,10 @@ private:
     std::string dir_, basename_, xdmf_path_;
     std::size_t count_ = 0;
     std::uintmax_t xml_bytes_ = 0;
-    std::vector<std::size_t> order_;                // particle rows, fluid first, each kind by id
-    std::vector<double> xyz_, scalar_;              // conversion buffers, reused between snapshots
+    // Rows of one slab: 3 doubles each at most, 384 KiB of conversion buffer.
+    static constexpr std::size_t slab_rows = 16384;
+    std::vector<std::uint32_t> order_;              // particle rows, fluid first, each kind by id
+    std::vector<double> real_buf_;                  // conversion buffers of one slab, reused
     std::vector<std::uint32_t> index_;
     std::vector<std::uint8_t> kind_;
 };
