@@ -39,11 +39,19 @@ namespace detail {
 constexpr int ipow(int base, int exp) { return exp == 0 ? 1 : base * ipow(base, exp - 1); }
 }  // namespace detail
 
+// How the cells are indexed (see CellGrid).
+enum class CellIndex {
+    dense,   // every cell of the domain box: cell_start_ has one entry per cell
+    hashed,  // only the cells that hold points and their neighbours, found through a hash table
+};
+
 template <int Dim>
 class CellGrid {
     static_assert(Dim >= 1 && Dim <= 3, "CellGrid supports 1, 2 and 3 dimensions");
 
 public:
+    static constexpr int dimension = Dim;
+
     // Up to 3^(Dim-1) sorted-index ranges [bounds[2r], bounds[2r+1]), r < count (twice as many
     // where a periodic x axis splits a row of 3 cells in two). Range r is to be read with r_j +
     // shift[r] where shifted[r] (a range across a periodic seam); shift[r] is 0 otherwise.
@@ -58,9 +66,17 @@ public:
     // Cells of side >= cell_size (the domain is cut into floor(extent/cell_size) cells per axis,
     // at least one) covering [lo, hi). Cell index = ix + nx*(iy + ny*iz). Axis d is periodic with
     // period hi[d] - lo[d] where periodic[d]; it then needs at least 3 cells.
+    //
+    // With CellIndex::hashed the cells are numbered 0 .. n_cells()-1 anew by every build(): the
+    // cells that hold points and the cells next to them (the halo, so that any point within a
+    // cell size of a particle has an indexed cell), in the order of their dense number. The
+    // pair sweep's interface keeps its meaning (cell_begin/end, neighbour_ranges, cell_of,
+    // n_cells, the outside bin at n_cells()), and the sorted order of the points is the same as
+    // the dense grid's, so both give the same neighbours in the same order; memory is O(N)
+    // whatever the volume of the domain (the dense grid's is 4 bytes per cell of the box).
     CellGrid(const std::array<real, Dim>& lo, const std::array<real, Dim>& hi, real cell_size,
-             const std::array<bool, Dim>& periodic = {})
-        : cell_size_(cell_size), periodic_(periodic) {
+             const std::array<bool, Dim>& periodic = {}, CellIndex index = CellIndex::dense)
+        : cell_size_(cell_size), periodic_(periodic), hashed_(index == CellIndex::hashed) {
         if (!(cell_size > 0) || !std::isfinite(cell_size))
             throw std::invalid_argument("CellGrid: cell size must be a positive finite number, got " +
                                         std::to_string(cell_size));
@@ -72,8 +88,9 @@ public:
                                             std::to_string(d));
             const double per_axis = std::max(1.0, std::floor(extent / double(cell_size)));
             cells *= per_axis;
-            // The bin count must fit in uint32 with room for the virtual outside bin and the end.
-            if (cells > double(std::numeric_limits<std::int32_t>::max()))
+            // The bin count must fit in uint32 with room for the virtual outside bin and the end;
+            // hashed cells carry 64-bit dense numbers instead.
+            if (hashed_ ? cells > 0x1p62 : cells > double(std::numeric_limits<std::int32_t>::max()))
                 throw std::invalid_argument(
                     "CellGrid: the domain would need more than 2^31 cells; use a larger cell size or a "
                     "smaller domain");
@@ -82,7 +99,8 @@ public:
             rule_.hi[d] = hi[d];
             rule_.inv_side[d] = real(per_axis / extent);
             rule_.last[d] = real(per_axis - 1);
-            rule_.stride[d] = std::uint32_t(cells / per_axis);
+            rule_.stride[d] = hashed_ ? 0u : std::uint32_t(cells / per_axis);
+            key_stride_[d] = std::uint64_t(cells / per_axis);
         }
         for (int d = 0; d < Dim; ++d) {
             period_[d] = hi[d] - lo[d];
@@ -93,8 +111,13 @@ public:
                                             " needs at least 3 cells of the cell size, got " +
                                             std::to_string(dims_[d]));
         }
-        n_cells_ = std::size_t(cells);
-        rule_.outside = std::uint32_t(n_cells_);
+        if (hashed_) {
+            n_cells_ = 0;  // until the first build()
+            rule_.outside = 0;
+        } else {
+            n_cells_ = std::size_t(cells);
+            rule_.outside = std::uint32_t(n_cells_);
+        }
         cell_start_.assign(n_cells_ + 2, 0);  // an empty grid until the first build()
     }
 
@@ -104,9 +127,14 @@ public:
     void build(const std::array<const real*, Dim>& pos, std::size_t n) {
         if (n > std::size_t(std::numeric_limits<std::uint32_t>::max()))
             throw std::length_error("CellGrid: more than 2^32-1 points");
-        const std::size_t n_bins = n_cells_ + 1;
         keys_.resize(n);
         order_.resize(n);
+        if (hashed_) {
+            build_hashed(pos, n);
+            cell_start_[n_cells_ + 1] = std::uint32_t(n);
+            return;
+        }
+        const std::size_t n_bins = n_cells_ + 1;
 
         const int threads = max_threads();
         // Per-thread histograms cost threads * bins memory and work; worth it only when the grid
@@ -127,7 +155,15 @@ public:
     // Points inside the grid; they come first in order(), in cell order.
     std::size_t n_inside() const { return cell_start_[n_cells_]; }
 
+    // Dense: the cells of the box. Hashed: the cells indexed by the last build().
     std::size_t n_cells() const { return n_cells_; }
+    CellIndex index() const { return hashed_ ? CellIndex::hashed : CellIndex::dense; }
+    // Bytes the index holds now (cell starts, counters, hash table, keys and order).
+    std::size_t index_bytes() const {
+        return 4 * (cell_start_.capacity() + hist_.capacity() + partial_.capacity() + keys_.capacity() +
+                    order_.capacity() + table_value_.capacity()) +
+               8 * (cell_key_.capacity() + table_key_.capacity());
+    }
     std::array<int, Dim> dims() const { return dims_; }
     // The requested cell size; the actual sides, extent/dims per axis, are at least this large
     // (or the whole extent, where that is smaller).
@@ -168,6 +204,12 @@ public:
 
     // The cell containing a point, or n_cells() if it is outside (same rule as build()).
     std::size_t cell_of(const std::array<real, Dim>& p) const {
+        if (hashed_) {
+            const std::uint64_t key = dense_key([&](int d) { return p[d]; });
+            if (key == outside_key) return n_cells_;
+            const std::size_t slot = find(key);
+            return slot == not_found ? n_cells_ : std::size_t(table_value_[slot]);
+        }
         return rule_([&](int d) { return p[d]; });
     }
 
@@ -175,6 +217,7 @@ public:
     // included): one range per row of up to 3 cells along x, clipped at the grid edges; rows with
     // no points are left out. The ranges are disjoint, so each neighbour is visited once.
     Ranges neighbour_ranges(std::size_t cell) const {
+        if (hashed_) return hashed_ranges(cell);
         if (any_periodic_) return periodic_ranges(cell);
         Ranges out;
         const int nx = dims_[0];
@@ -285,6 +328,209 @@ private:
         return out;
     }
 
+    // --- Hashed index -------------------------------------------------------------------------
+    static constexpr std::uint64_t outside_key = ~std::uint64_t(0);
+    static constexpr std::uint64_t empty_slot = ~std::uint64_t(0);
+    static constexpr std::size_t not_found = ~std::size_t(0);
+
+    // The dense number of the cell of a point (x-fastest, as the dense grid's), or outside_key:
+    // the same inside test and clamp as KeyRule, in 64 bits.
+    template <class Coord>
+    std::uint64_t dense_key(Coord&& coord) const {
+        std::uint64_t key = 0;
+        for (int d = 0; d < Dim; ++d) {
+            const real x = coord(d);
+            if (!(x >= rule_.lo[d]) || !(x < rule_.hi[d])) return outside_key;
+            real t = (x - rule_.lo[d]) * rule_.inv_side[d];
+            t = t > real(0) ? t : real(0);
+            t = t < rule_.last[d] ? t : rule_.last[d];
+            key += std::uint64_t(t) * key_stride_[d];
+        }
+        return key;
+    }
+
+    std::array<int, 3> cell_index_of_key(std::uint64_t key) const {
+        std::array<int, 3> index{};
+        for (int d = 0; d < Dim; ++d) {
+            index[d] = int(key % std::uint64_t(dims_[d]));
+            key /= std::uint64_t(dims_[d]);
+        }
+        return index;
+    }
+
+    std::size_t home(std::uint64_t key) const {
+        return std::size_t((key * 0x9E3779B97F4A7C15ull) >> table_shift_);
+    }
+
+    // Open addressing with linear probing, at most half full.
+    std::size_t find(std::uint64_t key) const {
+        if (table_key_.empty()) return not_found;
+        const std::size_t mask = table_key_.size() - 1;
+        for (std::size_t s = home(key);; s = (s + 1) & mask) {
+            if (table_key_[s] == key) return s;
+            if (table_key_[s] == empty_slot) return not_found;
+        }
+    }
+
+    void insert(std::uint64_t key) {
+        if (2 * (table_used_ + 1) > table_key_.size()) grow_table(2 * table_key_.size());
+        const std::size_t mask = table_key_.size() - 1;
+        for (std::size_t s = home(key);; s = (s + 1) & mask) {
+            if (table_key_[s] == key) return;
+            if (table_key_[s] == empty_slot) {
+                table_key_[s] = key;
+                ++table_used_;
+                return;
+            }
+        }
+    }
+
+    void grow_table(std::size_t capacity) {
+        capacity = std::max<std::size_t>(capacity, 64);
+        std::size_t bits = 0;
+        while ((std::size_t(1) << bits) < capacity) ++bits;
+        std::vector<std::uint64_t> old;
+        old.swap(table_key_);
+        table_key_.assign(std::size_t(1) << bits, empty_slot);
+        table_shift_ = 64 - int(bits);
+        table_used_ = 0;
+        for (const std::uint64_t k : old)
+            if (k != empty_slot) insert(k);
+    }
+
+    // Every point's cell into the table, then their neighbours (the halo), then the cells in
+    // dense order: cell c = the c-th smallest dense number; keys_ becomes each point's compact
+    // cell (n_cells() for the points outside) and the counting sort of the dense grid orders
+    // them. The table keeps its size from one build to the next (cleared, not freed).
+    void build_hashed(const std::array<const real*, Dim>& pos, std::size_t n) {
+        if (table_key_.empty()) grow_table(std::max<std::size_t>(64, n / 8));
+        std::fill(table_key_.begin(), table_key_.end(), empty_slot);
+        table_used_ = 0;
+        auto key_of = [&](std::size_t i) { return dense_key([&](int d) { return pos[d][i]; }); };
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint64_t k = key_of(i);
+            if (k != outside_key) insert(k);
+        }
+        // The occupied cells, then their neighbours (across periodic seams too).
+        cell_key_.clear();
+        for (const std::uint64_t k : table_key_)
+            if (k != empty_slot) cell_key_.push_back(k);
+        const std::size_t occupied = cell_key_.size();
+        for (std::size_t c = 0; c < occupied; ++c) {
+            const std::array<int, 3> at = cell_index_of_key(cell_key_[c]);
+            std::array<int, 3> lo_off{}, hi_off{};
+            for (int d = 0; d < Dim; ++d) lo_off[d] = -1, hi_off[d] = 1;
+            for (int oz = lo_off[2]; oz <= hi_off[2]; ++oz)
+                for (int oy = lo_off[1]; oy <= hi_off[1]; ++oy)
+                    for (int ox = lo_off[0]; ox <= hi_off[0]; ++ox) {
+                        const int off[3] = {ox, oy, oz};
+                        std::uint64_t key = 0;
+                        bool inside = true;
+                        for (int d = 0; d < Dim; ++d) {
+                            int v = at[d] + off[d];
+                            if (v < 0 || v >= dims_[d]) {
+                                if (!periodic_[d]) { inside = false; break; }
+                                v = v < 0 ? v + dims_[d] : v - dims_[d];
+                            }
+                            key += std::uint64_t(v) * key_stride_[d];
+                        }
+                        if (inside) insert(key);
+                    }
+        }
+        cell_key_.clear();
+        cell_key_.reserve(table_used_);
+        for (const std::uint64_t k : table_key_)
+            if (k != empty_slot) cell_key_.push_back(k);
+        std::sort(cell_key_.begin(), cell_key_.end());
+        n_cells_ = cell_key_.size();
+        table_value_.resize(table_key_.size());
+        for (std::size_t c = 0; c < n_cells_; ++c) table_value_[find(cell_key_[c])] = std::uint32_t(c);
+        std::uint32_t* MDSL_RESTRICT keys = keys_.data();
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::uint64_t k = key_of(i);
+            keys[i] = k == outside_key ? std::uint32_t(n_cells_) : table_value_[find(k)];
+        }
+        cell_start_.resize(n_cells_ + 2);
+        counting_sort(n, n_cells_ + 1);
+    }
+
+    // neighbour_ranges of the hashed index: the same rows and runs as the dense grid's (and as
+    // periodic_ranges across seams), each row of up to 3 cells looked up by dense number. The
+    // compact cells of a row are consecutive and their points contiguous.
+    Ranges hashed_ranges(std::size_t cell) const {
+        Ranges out;
+        const std::array<int, 3> index = cell_index_of_key(cell_key_[cell]);
+        struct Step {
+            int at;
+            real shift;
+        };
+        auto steps = [&](int d, std::array<Step, 3>& st) {
+            int k = 0;
+            for (int o = -1; o <= 1; ++o) {
+                int at = index[d] + o;
+                real shift = 0;
+                if (at < 0 || at >= dims_[d]) {
+                    if (!periodic_[d]) continue;
+                    shift = at < 0 ? -period_[d] : period_[d];
+                    at = at < 0 ? at + dims_[d] : at - dims_[d];
+                }
+                st[k++] = Step{at, shift};
+            }
+            return k;
+        };
+        const int nx = dims_[0], ix = index[0];
+        struct Run {
+            int x0, x1;
+            real shift;
+        };
+        std::array<Run, 2> runs{};
+        int n_runs = 0;
+        runs[n_runs++] = Run{std::max(ix - 1, 0), std::min(ix + 1, nx - 1), real(0)};
+        if (periodic_[0] && ix == 0 && nx > 1) runs[n_runs++] = Run{nx - 1, nx - 1, -period_[0]};
+        if (periodic_[0] && ix == nx - 1 && nx > 1) runs[n_runs++] = Run{0, 0, period_[0]};
+        auto add_row = [&](std::uint64_t row_key, const std::array<real, Dim>& row_shift) {
+            for (int k = 0; k < n_runs; ++k) {
+                std::size_t first = not_found, last = not_found;
+                for (int x = runs[k].x0; x <= runs[k].x1; ++x) {
+                    const std::size_t slot = find(row_key + std::uint64_t(x));
+                    if (slot == not_found) continue;
+                    if (first == not_found) first = table_value_[slot];
+                    last = table_value_[slot];
+                }
+                if (first == not_found) continue;
+                const std::uint32_t b = cell_start_[first], e = cell_start_[last + 1];
+                if (!(b < e)) continue;
+                std::array<real, Dim> shift = row_shift;
+                shift[0] = runs[k].shift;
+                bool shifted = false;
+                for (int d = 0; d < Dim; ++d) shifted = shifted || shift[d] != real(0);
+                out.bounds[2 * out.count] = b;
+                out.bounds[2 * out.count + 1] = e;
+                out.shifted[out.count] = shifted;
+                out.shift[out.count] = shift;
+                ++out.count;
+            }
+        };
+        std::array<real, Dim> shift{};
+        if constexpr (Dim == 1) {
+            add_row(0, shift);
+        } else {
+            std::array<Step, 3> ys{}, zs{{Step{0, real(0)}, Step{}, Step{}}};
+            const int n_y = steps(1, ys);
+            int n_z = 1;
+            if constexpr (Dim == 3) n_z = steps(2, zs);
+            for (int kz = 0; kz < n_z; ++kz)
+                for (int ky = 0; ky < n_y; ++ky) {
+                    shift[1] = ys[ky].shift;
+                    if constexpr (Dim == 3) shift[2] = zs[kz].shift;
+                    std::uint64_t row = std::uint64_t(ys[ky].at) * key_stride_[1];
+                    if constexpr (Dim == 3) row += std::uint64_t(zs[kz].at) * key_stride_[2];
+                    add_row(row, shift);
+                }
+        }
+        return out;
+    }
+
     // Below this many points one thread sorts faster than a team can be woken and synchronised.
     static constexpr std::size_t kParallelMin = 8192;
 
@@ -337,10 +583,14 @@ private:
         } else {
             compute_keys(pos, 0, n);
         }
-        // The counting sort in cell_start_ itself, without a histogram beside it (4 bytes per
-        // cell less): count bin c into start[c + 1], scan so that start[c] is where bin c begins,
-        // scatter with start[c] as bin c's cursor (it ends where bin c + 1 began), then move every
-        // entry up by one place.
+        counting_sort(n, n_bins);
+    }
+
+    // The counting sort in cell_start_ itself, without a histogram beside it (4 bytes per cell
+    // less): count bin c into start[c + 1], scan so that start[c] is where bin c begins, scatter
+    // with start[c] as bin c's cursor (it ends where bin c + 1 began), then move every entry up
+    // by one place. Stable: a bin's points keep their input order.
+    void counting_sort(std::size_t n, std::size_t n_bins) {
         const std::uint32_t* MDSL_RESTRICT keys = keys_.data();
         std::uint32_t* MDSL_RESTRICT start = cell_start_.data();
         std::fill(start, start + n_bins + 1, 0u);
@@ -406,6 +656,8 @@ private:
     std::array<int, Dim> dims_{};
     std::size_t n_cells_ = 0;
     KeyRule rule_{};
+    bool hashed_ = false;
+    std::array<std::uint64_t, Dim> key_stride_{};  // dense numbering, in 64 bits
 
     // Kept between builds so that a step allocates nothing once sizes have settled.
     std::vector<std::uint32_t> keys_;        // bin of each input point
@@ -413,6 +665,13 @@ private:
     std::vector<std::uint32_t> cell_start_;  // n_cells + 2 entries: cells, outside bin, end
     std::vector<std::uint32_t> hist_;        // threads x bins counters, then write cursors (parallel build)
     std::vector<std::uint32_t> partial_;     // per-thread bin totals for the scan
+    // Hashed index only: compact cell -> dense number (sorted), and the table dense number ->
+    // compact cell.
+    std::vector<std::uint64_t> cell_key_;
+    std::vector<std::uint64_t> table_key_;
+    std::vector<std::uint32_t> table_value_;
+    std::size_t table_used_ = 0;
+    int table_shift_ = 64;
 };
 
 // Reorders v into cell order: v_new[k] = v_old[order[k]] for k < n (n defaults to

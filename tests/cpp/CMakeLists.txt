@@ -6,6 +6,7 @@ set(MDSL_TEST_SOURCES
   test_kernels.cpp
   test_eos.cpp
   test_neighbour_grid.cpp
+  test_hashed_grid.cpp
   test_geometry.cpp
   test_hdf5_snapshots.cpp
   test_csv.cpp
@@ -35,7 +36,7 @@ catch_discover_tests(mdsl_tests TEST_PREFIX "double.")
 # The same numerical and I/O tests with mdsl::real = float: the runtime must compile, keep its
 # accuracy within float's precision, and still write double on disk.
 add_executable(mdsl_tests_float
-  main.cpp test_kernels.cpp test_eos.cpp test_neighbour_grid.cpp test_geometry.cpp test_hdf5_snapshots.cpp
+  main.cpp test_kernels.cpp test_eos.cpp test_neighbour_grid.cpp test_hashed_grid.cpp test_geometry.cpp test_hdf5_snapshots.cpp
   test_sweep.cpp test_periodic.cpp test_wall_motion.cpp)
 target_link_libraries(mdsl_tests_float PRIVATE mdsl::runtime Catch2::Catch2)
 target_compile_definitions(mdsl_tests_float PRIVATE MDSL_REAL=float)
