@@ -91,6 +91,11 @@ def make_parser() -> argparse.ArgumentParser:
                    help="the solver's floating-point type (default: double); every constant of "
                         "the scene is checked to fit it, and --emit exe with float builds with "
                         "-DMDSL_REAL=float")
+    p.add_argument("--cell-index", choices=("auto", "dense", "hashed"), default="auto",
+                   help="the neighbour grid's cell index: dense (every cell of the domain box), "
+                        "hashed (only cells with particles and their neighbours: memory follows "
+                        "the particles), or auto (default): hashed where the box has more than 2 "
+                        "cells per particle")
     p.add_argument("--max-particles", metavar="N", type=_count, default=DEFAULT_MAX_PARTICLES,
                    help=f"refuse a scene with more than N particles (default: "
                         f"{DEFAULT_MAX_PARTICLES}, about 190 bytes each); for a larger run raise "
@@ -326,7 +331,7 @@ def _run(args: argparse.Namespace) -> int:
         name, text = source.read_scene(args.scene)
         limits = Limits(args.max_particles, args.max_cells, args.precision)
         cpp, compiled = pipeline.compile_to_cpp(text, name, limits=limits,
-                                                max_errors=args.max_errors)
+                                                max_errors=args.max_errors, cell_index=args.cell_index)
     except source.SourceError as e:
         _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER

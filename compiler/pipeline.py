@@ -58,8 +58,8 @@ def compile_program(text: str, file: str, *, limits: Limits = Limits(),
 
 
 def compile_to_cpp(text: str, file: str, *, limits: Limits = Limits(),
-                   max_errors: int = DEFAULT_MAX_ERRORS) -> Tuple[str, Compiled]:
-    """Source text -> C++ solver source."""
+                   max_errors: int = DEFAULT_MAX_ERRORS, cell_index: str = "auto") -> Tuple[str, Compiled]:
+    """Source text -> C++ solver source (`cell_index`: auto, dense or hashed; codegen.cell_index)."""
     compiled = compile_program(text, file, limits=limits, max_errors=max_errors)
-    return codegen.render(compiled.program), compiled   # [Program] -> [C++ text]
+    return codegen.render(compiled.program, cell_index), compiled   # [Program] -> [C++ text]
 

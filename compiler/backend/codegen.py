@@ -18,6 +18,7 @@ from typing import Dict, List
 import jinja2
 
 from .. import ir
+from ..ir import quantities
 from ..models import REGISTRY
 from ..models.registry import ROLES
 from . import resources
@@ -300,7 +301,20 @@ def _source_comment(src: ir.ParticleSource) -> str:
                          f"{_comment(src.origin)}")
 
 
-def context(program: ir.Program) -> Dict[str, object]:
+CELL_INDEXES = ("auto", "dense", "hashed")
+
+
+def cell_index(program: ir.Program, requested: str = "auto") -> str:
+    """'dense' or 'hashed': what `requested` names, or for 'auto' the measured rule
+    (quantities.hashed_cell_index)."""
+    if requested not in CELL_INDEXES:
+        raise ValueError(f"cell index must be one of {', '.join(CELL_INDEXES)}, got {requested!r}")
+    if requested != "auto":
+        return requested
+    return "hashed" if quantities.hashed_cell_index(program) else "dense"
+
+
+def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str, object]:
     """Everything the templates need, as strings, lists and booleans."""
     if not program.constants:
         raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
@@ -323,6 +337,7 @@ def context(program: ir.Program) -> Dict[str, object]:
         # Periodic axes: the grid's flags ("" where none is, so the code is that of before).
         "periodic_flags": ("{" + ", ".join("true" if p else "false" for p in program.periodic) + "}"
                            if program.is_periodic else ""),
+        "cell_index": cell_index(program, cell_index_requested),
         # A fixed time step: the solver compares each step with the CFL limit it measures.
         "fixed_step": REGISTRY.get("timestep", program.model("timestep").name).fixed_step,
         "has_walls": bool(walls),
@@ -413,9 +428,9 @@ def environment() -> jinja2.Environment:
     )
 
 
-def render(program: ir.Program) -> str:
+def render(program: ir.Program, cell_index_requested: str = "auto") -> str:
     """The whole solver as one C++ source file."""
-    return environment().get_template("solver.cpp.j2").render(**context(program))
+    return environment().get_template("solver.cpp.j2").render(**context(program, cell_index_requested))
 
 
 def template_files() -> List[str]:

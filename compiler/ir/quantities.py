@@ -464,6 +464,21 @@ def _start_state(program: ir.Program) -> List[_Problem]:
                "\\soundspeed) keeps density variations near 1%",))]
 
 
+# The neighbour grid's cell index (include/mdsl/neighbour_grid.hpp, CellIndex), by measurement
+# (docs/design.md, "Cell index"; 1 thread, ms per step, dense / hashed): 2D dam break with 15 716
+# particles at 1.5 cells per particle 8.7 / 10.1, at 6 9.3 / 11.4, at 106 15.1 / 9.9 (dense pays
+# ~3.7 ns per cell and step, hashed ~130 ns per particle more: break-even near 36); 3D
+# column of 158 156 at 0.36 cells per particle 426 / 413, at 2.25 459 / 450 (a 3D cell holds ~18
+# particles, so the lookups per cell cost little). Hashed above this many cells per particle.
+HASHED_CELLS_PER_PARTICLE = {1: 32.0, 2: 32.0, 3: 4.0}
+
+
+def hashed_cell_index(program: ir.Program) -> bool:
+    """Whether the solver's grid indexes only its occupied cells (the measured rule above)."""
+    s = program.sizes
+    return s.n_cells > HASHED_CELLS_PER_PARTICLE[program.dim] * max(s.particles, 1.0)
+
+
 def _sparse_grid(program: ir.Program, sink: DiagnosticSink) -> None:
     s = program.sizes
     cells, particles = s.n_cells, s.particles
@@ -473,8 +488,10 @@ def _sparse_grid(program: ir.Program, sink: DiagnosticSink) -> None:
     span = span or _extreme(inputs)
     sink.warning(
         f"the neighbour grid has {_fmt_count(cells)} cells for {_fmt_count(particles)} "
-        f"particles, {cells / particles:.3g} per particle: every step visits each of them, "
-        "so the run is slower than its particles need", span,
+        f"particles, {cells / particles:.3g} per particle: "
+        + ("the solver indexes only the cells with particles (a hashed cell index), but a domain "
+           "this much larger than the particles may be a mistake" if hashed_cell_index(program) else
+           "every step visits each of them, so the run is slower than its particles need"), span,
         notes=(why, _domain_note(program)) + _defined(origin),
         helps=("give a \\domain just around where the fluid can go, or shorten the wall "
                "(at 6 000 cells per particle a run was measured 250 times slower)",))
