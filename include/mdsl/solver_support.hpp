@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+#if defined(__unix__)
+#include <sys/resource.h>
+#endif
+
 #include "cli.hpp"
 #include "config.hpp"
 #include "io/csv.hpp"
@@ -375,14 +379,17 @@ public:
         rho0_ = rho0;
         threads_ = threads.used;
         threads_requested_ = threads.requested;
+        threads_source_ = threads.source;
+        wait_policy_ = current_wait_policy();
         if (!options_.quiet) {
             std::fprintf(stderr,
                          "%s: %dD weakly-compressible SPH from %s\n"
                          "  particles: %zu fluid + %zu wall; h = %g m, dx = %g m, c0 = %g m/s, %zu cells\n"
-                         "  run: t_end = %g s, output every %g s, %d thread%s%s%s\n",
+                         "  run: t_end = %g s, output every %g s, %d thread%s (%s)%s%s\n",
                          info_.scene_name.c_str(), info_.dim, info_.scene_file.c_str(), n_fluid_, n_boundary_,
                          static_cast<double>(h), static_cast<double>(dx), static_cast<double>(c0), n_cells,
                          options_.t_end, options_.every, threads_, threads_ == 1 ? "" : "s",
+                         threads_source_.empty() ? "--threads" : threads_source_.c_str(),
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
             if (removed > 0)
@@ -650,6 +657,14 @@ private:
     }
     double rate(double wall) const { return wall > 0 ? particle_steps_ / wall : 0.0; }
 
+    static double peak_rss_bytes() {
+#if defined(__unix__)
+        struct rusage usage {};
+        if (getrusage(RUSAGE_SELF, &usage) == 0) return double(usage.ru_maxrss) * 1024.0;  // Linux: KiB
+#endif
+        return 0;
+    }
+
     JsonObject common(double t, std::uint64_t steps, double wall, std::size_t n_fluid_now, const char* status,
                       const Outputs& out) const {
         JsonObject j;
@@ -663,6 +678,13 @@ private:
         j.add("t_end", t);
         j.add("wall_s", wall);
         j.add("particle_steps_per_s", rate(wall));
+        // The process's peak resident memory so far (getrusage ru_maxrss; 0 where unknown), and
+        // per particle of the start. It includes the fixed cost of the process (the libraries:
+        // about 11 MB here, HDF5 and what it links; HDF5's own state once a snapshot is written,
+        // about 4.5 MB more), which dominates small runs.
+        const double peak = peak_rss_bytes();
+        j.add("peak_rss_bytes", peak);
+        j.add("peak_rss_bytes_per_particle", n_fluid_ + n_boundary_ > 0 ? peak / double(n_fluid_ + n_boundary_) : 0.0);
         j.add("mass_initial", static_cast<double>(mass_) * static_cast<double>(n_fluid_));
         j.add("mass_final", static_cast<double>(mass_) * static_cast<double>(n_fluid_now));
         j.add("mass_removed", static_cast<double>(mass_) * static_cast<double>(removed));
@@ -711,6 +733,12 @@ private:
         j.add("rho0", static_cast<double>(rho0_));
         j.add("threads", static_cast<std::int64_t>(threads_));
         j.add("threads_requested", static_cast<std::int64_t>(threads_requested_));
+        // Where the count came from: "--threads", "OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK", "cores".
+        j.add("threads_source", threads_source_);
+        // How idle threads waited (threads.hpp WaitPolicy): "passive" from "mdsl default" unless
+        // the user set OMP_WAIT_POLICY or GOMP_SPINCOUNT.
+        j.add("wait_policy", wait_policy_.value);
+        j.add("wait_policy_source", wait_policy_.source);
         j.add("outputs", static_cast<std::uint64_t>(out.count()));
         j.add("xdmf", out.xdmf());
         j.add("csv", out.csv());
@@ -731,6 +759,8 @@ private:
     real mass_;
     real c0_ = 0, rho0_ = 0;
     int threads_ = 1, threads_requested_ = 1;
+    std::string threads_source_;
+    WaitPolicy wait_policy_;
     std::size_t n_fluid_ = 0, n_boundary_ = 0;
     double particle_steps_ = 0, dt_min_ = inf(), dt_max_ = 0, max_speed_ = 0;
     bool cfl_compared_ = false;

@@ -60,6 +60,77 @@ def test_absurd_thread_counts_are_capped_not_a_crash(build_solver, tmp_path, how
     assert stats["status"] == "ok" and stats["threads"] == cap
 
 
+@pytest.mark.parametrize("option, omp, slurm, used, source", [
+    ("1", "2", "3", 1, "--threads"),
+    (None, "2", "3", 2, "OMP_NUM_THREADS"),
+    (None, None, "3", 3, "SLURM_CPUS_PER_TASK"),
+    (None, "zero", "3", 3, "SLURM_CPUS_PER_TASK"),
+    (None, None, None, None, "cores"),
+])
+def test_default_thread_count_order(build_solver, tmp_path, option, omp, slurm, used, source):
+    """Without --threads the count is OMP_NUM_THREADS, else SLURM_CPUS_PER_TASK, else the cores
+    of the affinity mask; the stats say which (counts differ per source, so a swapped order
+    fails)."""
+    solver = build_solver(SEED)
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "SLURM_CPUS_PER_TASK")}
+    if omp is not None:
+        env["OMP_NUM_THREADS"] = omp
+    if slurm is not None:
+        env["SLURM_CPUS_PER_TASK"] = slurm
+    args = ["--t-end", "0.0005", "--every", "0.0005", "--out", "", "--stats", "s.json"]
+    if option is not None:
+        args += ["--threads", option]
+    result = subprocess.run([str(solver.exe), *args], cwd=tmp_path, capture_output=True, text=True,
+                            env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert stats["threads_source"] == source
+    assert stats["threads"] == (used if used is not None else cores())
+    assert f"({source})" in result.stderr  # the banner says it too
+    if omp == "zero":
+        assert "OMP_NUM_THREADS='zero' is not a thread count" in result.stderr
+
+
+@pytest.mark.parametrize("env_set, policy, source, libgomp_sees", [
+    ({}, "passive", "mdsl default", "PASSIVE"),
+    ({"OMP_WAIT_POLICY": "active"}, "active", "OMP_WAIT_POLICY", "ACTIVE"),
+    ({"GOMP_SPINCOUNT": "1000"}, "GOMP_SPINCOUNT=1000", "GOMP_SPINCOUNT", None),
+    ({"MDSL_WAIT_POLICY_DEFAULT": "0"}, "libgomp default", "none", None),
+])
+def test_idle_threads_sleep_unless_the_user_chose(build_solver, tmp_path, env_set, policy, source, libgomp_sees):
+    """Spinning threads made 2 threads 4-10x slower than 1 beside another CPU-bound process; the
+    solver runs itself again with OMP_WAIT_POLICY=passive unless the user set a policy (which
+    wins). OMP_DISPLAY_ENV shows what libgomp itself read in the process that runs."""
+    solver = build_solver(SEED)
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT", "MDSL_WAIT_POLICY_DEFAULT")}
+    env.update(env_set)
+    env["OMP_DISPLAY_ENV"] = "true"
+    result = subprocess.run([str(solver.exe), "--t-end", "0.0005", "--every", "0.0005", "--out", "",
+                             "--stats", "s.json", "--threads", "2"], cwd=tmp_path, capture_output=True,
+                            text=True, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    stats = json.loads((tmp_path / "s.json").read_text())
+    assert (stats["wait_policy"], stats["wait_policy_source"]) == (policy, source)
+    seen = [line.split("=")[1].strip().strip("'") for line in result.stderr.splitlines()
+            if line.strip().startswith("OMP_WAIT_POLICY")]
+    assert seen, result.stderr[-2000:]
+    if libgomp_sees:
+        assert seen[-1] == libgomp_sees  # the last process, the one that ran
+    # Re-executed once at most, and only when nothing was set.
+    assert len(seen) == (2 if source == "mdsl default" else 1)
+
+
+def test_stats_report_peak_memory(build_solver, tmp_path):
+    """--stats gives the process's peak resident memory (getrusage), in bytes and per particle."""
+    solver = build_solver(SEED)
+    _, stats = solver.run_with_stats(tmp_path, "--t-end", "0.0005", "--every", "0.0005", "--out", "out",
+                                     "--threads", "1")
+    n = stats["n_fluid"] + stats["n_boundary"]
+    assert 4e6 < stats["peak_rss_bytes"] < 2e9  # the libraries alone are several MB
+    assert stats["peak_rss_bytes_per_particle"] == pytest.approx(stats["peak_rss_bytes"] / n)
+
+
 # --- outputs that would be lost ---------------------------------------------------------------
 
 def _same_file_spellings(tmp):
