@@ -208,7 +208,7 @@ def test_periodic_code_only_where_the_scene_has_it():
                                                                       r"\bodyforce{0, 0}")
     plain, _ = pipeline.compile_to_cpp(plain_text, "plain.mdsl")
     assert "wrap_points" not in plain and "body_force" not in plain
-    assert re.search(r"Grid\(\{[^}]*\},\s*\{[^}]*\}, support\);", plain)
+    assert re.search(r"Grid grid\(\{[^}]*\},\s*\{[^}]*\}, support\);", plain)
     shifted, _ = pipeline.compile_to_cpp(UNIFORM_2D.replace(r"\endtime{1}",
                                                             "\\endtime{1}\n\\model{shifting}{lind2012}"),
                                          "shifted.mdsl")
