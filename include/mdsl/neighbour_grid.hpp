@@ -29,6 +29,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mdsl/config.hpp"
@@ -288,19 +289,34 @@ private:
     // cell i are i-1, i, i+1 modulo the cell count, the wrapped ones with a shift of -L (the
     // cell before the first is the last, whose points lie a period above) or +L.
     Ranges periodic_ranges(std::size_t cell) const {
-        Ranges out;
         std::array<int, 3> index{};
         std::size_t rest = cell;
         for (int d = 0; d < Dim; ++d) {
             index[d] = int(rest % std::size_t(dims_[d]));
             rest /= std::size_t(dims_[d]);
         }
+        const std::size_t nx = std::size_t(dims_[0]), ny = Dim > 1 ? std::size_t(dims_[1]) : 1;
+        return ranges_around(index, [&](int x0, int x1, int y, int z) {
+            const std::size_t row_base = nx * (std::size_t(y) + ny * std::size_t(z));
+            return std::pair<std::uint32_t, std::uint32_t>(cell_start_[row_base + std::size_t(x0)],
+                                                           cell_start_[row_base + std::size_t(x1) + 1]);
+        });
+    }
+
+    // The ranges around the cell at `index` (its cell numbers along each axis), across periodic
+    // seams with their shifts: the neighbour rows along y and z, each with the run of up to 3
+    // cells along x and, across a periodic seam in x, one more cell. `points_of(x0, x1, y, z)`
+    // gives the sorted-index range [b, e) of the cells x0..x1 of row (y, z) (the dense grid reads
+    // cell_start_, the hashed index looks the cells up).
+    template <class PointsOf>
+    Ranges ranges_around(const std::array<int, 3>& index, PointsOf&& points_of) const {
+        Ranges out;
         // The neighbour rows along axis d > 0: (row index, shift along d), up to 3.
         struct Step {
             int at;
             real shift;
         };
-        auto steps = [&](int d, std::array<Step, 3>& s) {
+        auto steps = [&](int d, std::array<Step, 3>& st) {
             int k = 0;
             for (int o = -1; o <= 1; ++o) {
                 int at = index[d] + o;
@@ -310,11 +326,10 @@ private:
                     shift = at < 0 ? -period_[d] : period_[d];
                     at = at < 0 ? at + dims_[d] : at - dims_[d];
                 }
-                s[k++] = Step{at, shift};
+                st[k++] = Step{at, shift};
             }
             return k;
         };
-        // Along x: the unshifted run of cells [x0, x1] and, across a periodic seam, one more cell.
         const int nx = dims_[0], ix = index[0];
         struct Run {
             int x0, x1;
@@ -323,12 +338,11 @@ private:
         std::array<Run, 2> runs{};
         int n_runs = 0;
         runs[n_runs++] = Run{std::max(ix - 1, 0), std::min(ix + 1, nx - 1), real(0)};
-        if (periodic_[0] && ix == 0) runs[n_runs++] = Run{nx - 1, nx - 1, -period_[0]};
-        if (periodic_[0] && ix == nx - 1) runs[n_runs++] = Run{0, 0, period_[0]};
-        auto add_row = [&](std::size_t row_base, const std::array<real, Dim>& row_shift) {
+        if (periodic_[0] && ix == 0 && nx > 1) runs[n_runs++] = Run{nx - 1, nx - 1, -period_[0]};
+        if (periodic_[0] && ix == nx - 1 && nx > 1) runs[n_runs++] = Run{0, 0, period_[0]};
+        auto add_row = [&](int y, int z, const std::array<real, Dim>& row_shift) {
             for (int k = 0; k < n_runs; ++k) {
-                const std::uint32_t b = cell_start_[row_base + std::size_t(runs[k].x0)];
-                const std::uint32_t e = cell_start_[row_base + std::size_t(runs[k].x1) + 1];
+                const auto [b, e] = points_of(runs[k].x0, runs[k].x1, y, z);
                 if (!(b < e)) continue;
                 std::array<real, Dim> shift = row_shift;
                 shift[0] = runs[k].shift;
@@ -343,7 +357,7 @@ private:
         };
         std::array<real, Dim> shift{};
         if constexpr (Dim == 1) {
-            add_row(0, shift);
+            add_row(0, 0, shift);
         } else {
             std::array<Step, 3> ys{}, zs{{Step{0, real(0)}, Step{}, Step{}}};
             const int n_y = steps(1, ys);
@@ -353,8 +367,7 @@ private:
                 for (int ky = 0; ky < n_y; ++ky) {
                     shift[1] = ys[ky].shift;
                     if constexpr (Dim == 3) shift[2] = zs[kz].shift;
-                    const std::size_t row = std::size_t(ys[ky].at) + std::size_t(dims_[1]) * std::size_t(zs[kz].at);
-                    add_row(std::size_t(nx) * row, shift);
+                    add_row(ys[ky].at, zs[kz].at, shift);
                 }
         }
         return out;
@@ -490,77 +503,21 @@ private:
     // periodic_ranges across seams), each row of up to 3 cells looked up by dense number. The
     // compact cells of a row are consecutive and their points contiguous.
     Ranges hashed_ranges(std::size_t cell) const {
-        Ranges out;
         const std::array<int, 3> index = cell_index_of_key(cell_key_[cell]);
-        struct Step {
-            int at;
-            real shift;
-        };
-        auto steps = [&](int d, std::array<Step, 3>& st) {
-            int k = 0;
-            for (int o = -1; o <= 1; ++o) {
-                int at = index[d] + o;
-                real shift = 0;
-                if (at < 0 || at >= dims_[d]) {
-                    if (!periodic_[d]) continue;
-                    shift = at < 0 ? -period_[d] : period_[d];
-                    at = at < 0 ? at + dims_[d] : at - dims_[d];
-                }
-                st[k++] = Step{at, shift};
+        return ranges_around(index, [&](int x0, int x1, int y, int z) {
+            std::uint64_t row_key = 0;
+            if constexpr (Dim > 1) row_key += std::uint64_t(y) * key_stride_[1];
+            if constexpr (Dim == 3) row_key += std::uint64_t(z) * key_stride_[2];
+            std::size_t first = not_found, last = not_found;
+            for (int x = x0; x <= x1; ++x) {
+                const std::size_t slot = find(row_key + std::uint64_t(x));
+                if (slot == not_found) continue;
+                if (first == not_found) first = table_value_[slot];
+                last = table_value_[slot];
             }
-            return k;
-        };
-        const int nx = dims_[0], ix = index[0];
-        struct Run {
-            int x0, x1;
-            real shift;
-        };
-        std::array<Run, 2> runs{};
-        int n_runs = 0;
-        runs[n_runs++] = Run{std::max(ix - 1, 0), std::min(ix + 1, nx - 1), real(0)};
-        if (periodic_[0] && ix == 0 && nx > 1) runs[n_runs++] = Run{nx - 1, nx - 1, -period_[0]};
-        if (periodic_[0] && ix == nx - 1 && nx > 1) runs[n_runs++] = Run{0, 0, period_[0]};
-        auto add_row = [&](std::uint64_t row_key, const std::array<real, Dim>& row_shift) {
-            for (int k = 0; k < n_runs; ++k) {
-                std::size_t first = not_found, last = not_found;
-                for (int x = runs[k].x0; x <= runs[k].x1; ++x) {
-                    const std::size_t slot = find(row_key + std::uint64_t(x));
-                    if (slot == not_found) continue;
-                    if (first == not_found) first = table_value_[slot];
-                    last = table_value_[slot];
-                }
-                if (first == not_found) continue;
-                const std::uint32_t b = cell_start_[first], e = cell_start_[last + 1];
-                if (!(b < e)) continue;
-                std::array<real, Dim> shift = row_shift;
-                shift[0] = runs[k].shift;
-                bool shifted = false;
-                for (int d = 0; d < Dim; ++d) shifted = shifted || shift[d] != real(0);
-                out.bounds[2 * out.count] = b;
-                out.bounds[2 * out.count + 1] = e;
-                out.shifted[out.count] = shifted;
-                out.shift[out.count] = shift;
-                ++out.count;
-            }
-        };
-        std::array<real, Dim> shift{};
-        if constexpr (Dim == 1) {
-            add_row(0, shift);
-        } else {
-            std::array<Step, 3> ys{}, zs{{Step{0, real(0)}, Step{}, Step{}}};
-            const int n_y = steps(1, ys);
-            int n_z = 1;
-            if constexpr (Dim == 3) n_z = steps(2, zs);
-            for (int kz = 0; kz < n_z; ++kz)
-                for (int ky = 0; ky < n_y; ++ky) {
-                    shift[1] = ys[ky].shift;
-                    if constexpr (Dim == 3) shift[2] = zs[kz].shift;
-                    std::uint64_t row = std::uint64_t(ys[ky].at) * key_stride_[1];
-                    if constexpr (Dim == 3) row += std::uint64_t(zs[kz].at) * key_stride_[2];
-                    add_row(row, shift);
-                }
-        }
-        return out;
+            if (first == not_found) return std::pair<std::uint32_t, std::uint32_t>(0, 0);
+            return std::pair<std::uint32_t, std::uint32_t>(cell_start_[first], cell_start_[last + 1]);
+        });
     }
 
     // Below this many points one thread sorts faster than a team can be woken and synchronised.
