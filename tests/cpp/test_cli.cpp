@@ -61,7 +61,7 @@ TEST_CASE("CLI accepts '--opt value' and '--opt=value'", "[cli]") {
     CHECK(parse({"--t-end", "1e-3", "--t-end", "7"})->t_end == 7.0);  // the last one wins
 }
 
-TEST_CASE("CLI --max-steps caps the steps of a run (for benchmarks); 0 and negatives are refused", "[cli]") {
+TEST_CASE("CLI --max-steps caps the steps of a run (for benchmarks), and 0 and negatives are refused", "[cli]") {
     CHECK(parse({})->max_steps == 0);  // no limit unless asked
     CHECK(parse({"--max-steps", "250"})->max_steps == 250);
     CHECK_THAT(usage_error({"--max-steps", "0"}), Catch::Contains("at least 1"));
