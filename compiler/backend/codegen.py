@@ -11,6 +11,7 @@ to be identifiers (`_identifier`). A path like `x";std::system("...");"` stays a
 """
 from __future__ import annotations
 
+import hashlib
 import math
 import re
 from typing import Dict, List
@@ -327,6 +328,7 @@ def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str
         "source_file_comment": cpp_comment_quote(program.source_file),
         "summary_lines": [_comment_text(line) for line in summary_lines(program)],
         "version": __version__,
+        "fingerprint": FINGERPRINT_PLACEHOLDER,
         "stages": STAGES,
         "dim": program.dim,
         "axes": axes,
@@ -428,9 +430,17 @@ def environment() -> jinja2.Environment:
     )
 
 
+# Where the generated file names itself: replaced by the SHA-256 of the file as rendered with this
+# text in its place, so that the solver knows its own build (the scene, mdsl's version and the
+# compiler's options all change the text) and refuses a checkpoint of another one.
+FINGERPRINT_PLACEHOLDER = "@MDSL_FINGERPRINT@"
+
+
 def render(program: ir.Program, cell_index_requested: str = "auto") -> str:
     """The whole solver as one C++ source file."""
-    return environment().get_template("solver.cpp.j2").render(**context(program, cell_index_requested))
+    text = environment().get_template("solver.cpp.j2").render(**context(program, cell_index_requested))
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return text.replace(FINGERPRINT_PLACEHOLDER, digest)
 
 
 def template_files() -> List[str]:

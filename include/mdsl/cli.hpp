@@ -34,6 +34,10 @@ struct RunOptions {
     bool quiet = false;
     std::uint64_t max_snapshots = 100000;  // --max-snapshots: the most output times a run may have
     std::uint64_t max_steps = 0;           // --max-steps: stop after this many steps; 0 = no limit
+    double checkpoint_every = 0;           // --checkpoint-every: simulated seconds between checkpoints; 0 = none
+    double checkpoint_wall = 0;            // --checkpoint-wall: wall seconds between checkpoints; 0 = none
+    std::string checkpoint_path;           // --checkpoint: where checkpoints go (default DIR/SCENE_checkpoint.h5)
+    std::string restart_path;              // --restart: the checkpoint to continue; empty = a new run
 };
 
 // What the generated solver knows about itself; t_end, every and out_dir are the defaults.
@@ -89,7 +93,8 @@ inline const std::vector<OptionSpec>& option_specs() {
         {"--t-end", "T"},        {"--every", "DT"},        {"--out", "DIR"},  {"--csv", "FILE"},
         {"--csv-fields", "LIST"}, {"--threads", "N"},       {"--stats", "FILE.json"},
         {"--quiet", nullptr},     {"--max-snapshots", "N"}, {"--max-steps", "N"},
-        {"--help", nullptr},
+        {"--checkpoint-every", "T"}, {"--checkpoint-wall", "S"}, {"--checkpoint", "FILE.h5"},
+        {"--restart", "FILE.h5"}, {"--help", nullptr},
     };
     return specs;
 }
@@ -179,6 +184,13 @@ inline std::vector<std::string> parse_fields(const std::string& text, int dim) {
 
 }  // namespace detail
 
+// Where checkpoints go unless --checkpoint says: beside the snapshots, or in the working
+// directory for a run without them.
+inline std::string default_checkpoint_path(const RunOptions& o, const SolverInfo& info) {
+    const std::string name = info.scene_name + "_checkpoint.h5";
+    return o.out_dir.empty() ? name : o.out_dir + "/" + name;
+}
+
 inline std::string help_text(const SolverInfo& info) {
     const std::string fields = detail::join(CsvWriter::available_fields(info.dim), ", ");
     const std::string fixed = info.dim == 3 ? "t,id,x,y,z,rho" : "t,id,x,y,rho";
@@ -205,7 +217,22 @@ inline std::string help_text(const SolverInfo& info) {
          "                     land on each, so a tiny --every is refused rather than run (default: 100000)\n";
     h += "  --max-steps N      stop after N time steps even before the end time (for benchmarks: the\n"
          "                     stats' t_end is then the time reached) (default: no limit)\n";
+    h += "  --checkpoint-every T  write a checkpoint every T seconds of simulated time (default: none)\n";
+    h += "  --checkpoint-wall S   write a checkpoint every S seconds of wall time (default: none)\n";
+    h += "  --checkpoint FILE.h5  where checkpoints go (default: DIR/" + info.scene_name +
+         "_checkpoint.h5, or\n"
+         "                     ./" + info.scene_name + "_checkpoint.h5 with --out ''); each replaces the one before,\n"
+         "                     written under FILE.h5.tmp and renamed, so a kill leaves the last one whole\n";
+    h += "  --restart FILE.h5  continue the run a checkpoint holds: give the same --out, --csv,\n"
+         "                     --csv-fields and --every as the run that wrote it (--t-end may be later);\n"
+         "                     its snapshots after the checkpoint are replaced, its CSV file cut back\n"
+         "                     and continued: the result equals an uninterrupted run's bit for bit\n";
     h += "  -h, --help         show this help and exit\n\n";
+    h += "Signals:\n";
+    h += "  SIGTERM, SIGINT    finish the step, write a checkpoint (--checkpoint), exit with status 5;\n"
+         "                     a second SIGINT stops at once (the outputs written so far stay readable)\n";
+    h += "  SIGUSR1            write a checkpoint after the step and go on\n"
+         "  Under Slurm: sbatch --signal=B:TERM@120 sends SIGTERM 2 minutes before the time limit\n\n";
     h += "Outputs:\n";
     h += "  DIR/" + info.scene_name + "_NNNNN.h5  one HDF5 file per snapshot (00000 = the start): groups /fluid and\n";
     h += "      /walls, each with its particles in id order: position, velocity (n x 3, z = 0 in 2D),\n";
@@ -237,6 +264,7 @@ inline std::string help_text(const SolverInfo& info) {
          "     or too small to advance t); the last snapshot written is good and stays\n";
     h += "  4  the start state fails that guard (or gives no usable time step): a problem of the scene,\n"
          "     found before the first step; nothing is written but --stats\n";
+    h += "  5  stopped by SIGTERM or SIGINT after writing a checkpoint: continue with --restart FILE.h5\n";
     h += "  A warning (exit status unchanged) says when fluid passed through all the layers of a wall;\n"
          "  the summary and --stats say where the fluid that left the domain went out.\n";
     return h;
@@ -318,8 +346,17 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
             o.stats_path = value;
         } else if (name == "--quiet") {
             o.quiet = true;
+        } else if (name == "--checkpoint-every") {
+            o.checkpoint_every = detail::parse_positive(name, value);
+        } else if (name == "--checkpoint-wall") {
+            o.checkpoint_wall = detail::parse_positive(name, value);
+        } else if (name == "--checkpoint") {
+            o.checkpoint_path = value;
+        } else if (name == "--restart") {
+            o.restart_path = value;
         }
     }
+    if (o.checkpoint_path.empty()) o.checkpoint_path = default_checkpoint_path(o, info);
     if (fields_given && o.csv_path.empty())
         throw UsageError("--csv-fields has no effect without --csv FILE; add --csv out.csv");
     detail::check_output_count(o, every_given, t_end_given);

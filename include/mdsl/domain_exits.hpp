@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -113,6 +114,25 @@ public:
     }
     double bound(int face) const {
         return static_cast<double>(face % 2 == 1 ? hi_[std::size_t(face / 2)] : lo_[std::size_t(face / 2)]);
+    }
+
+    // The tallies, for a checkpoint (checkpoint.hpp). A run is only checkpointed while it is
+    // healthy, so no non-finite particle is ever among them.
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        std::vector<std::uint64_t> fluid(faces_.size()), after(faces_.size());
+        std::vector<double> first(faces_.size());
+        for (std::size_t f = 0; f < faces_.size(); ++f)
+            fluid[f] = faces_[f].fluid, after[f] = faces_[f].after_wall, first[f] = faces_[f].first_time;
+        a.values("exits.fluid", fluid);
+        a.values("exits.after_wall", after);
+        a.values("exits.first_time", first);
+        if (fluid.size() != faces_.size() || after.size() != faces_.size() || first.size() != faces_.size())
+            throw std::runtime_error("the checkpoint's domain exits are not of a " + std::to_string(dim_) + "D domain");
+        for (std::size_t f = 0; f < faces_.size(); ++f)
+            faces_[f] = Face{std::size_t(fluid[f]), std::size_t(after[f]), first[f]};
+        a.value("exits.fluid_total", fluid_);
+        a.value("exits.walls_removed", walls_removed_);
     }
 
 private:

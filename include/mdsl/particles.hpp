@@ -7,6 +7,7 @@
 // the per-particle terms (p/rho^2, sound speed) are recomputed after each sort and never permuted.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "config.hpp"
@@ -147,6 +148,42 @@ struct Particles {
             if (all) vel_start[d] = vel[d];
         }
         if (all) rho_start = rho;
+    }
+
+    // Every array, for a checkpoint (checkpoint.hpp): the state and what the scheme carries, and
+    // also the rates and terms of the last evaluation, which a scheme may read at the start of
+    // its next step (leapfrog's kick with the forces of the step before), so that a continued run
+    // starts its next step from exactly the numbers the stopped run would have.
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        for (int d = 0; d < Dim; ++d) {
+            const std::string k = "." + std::to_string(d);
+            a.values(("particles.pos" + k).c_str(), pos[d]);
+            a.values(("particles.vel" + k).c_str(), vel[d]);
+            a.values(("particles.pos_start" + k).c_str(), pos_start[d]);
+            a.values(("particles.vel_start" + k).c_str(), vel_start[d]);
+            a.values(("particles.wall_image" + k).c_str(), wall_image[d]);
+            a.values(("particles.acc" + k).c_str(), acc[d]);
+        }
+        a.values("particles.rho", rho);
+        a.values("particles.id", id);
+        a.values("particles.kind", kind);
+        a.values("particles.rho_start", rho_start);
+        a.values("particles.drho", drho);
+        a.values("particles.pressure", pressure);
+        a.values("particles.p_rho2", p_rho2);
+        a.values("particles.inv_rho", inv_rho);
+        a.values("particles.sound", sound);
+        a.values("particles.approach", approach);
+        std::uint64_t n_carried = carried.size(), n_fields = fields.size();
+        a.value("particles.carried", n_carried);
+        a.value("particles.fields", n_fields);
+        carried.resize(std::size_t(n_carried));
+        fields.resize(std::size_t(n_fields));
+        for (std::size_t k = 0; k < carried.size(); ++k) a.values(("particles.carried." + std::to_string(k)).c_str(), carried[k]);
+        for (std::size_t k = 0; k < fields.size(); ++k) a.values(("particles.field." + std::to_string(k)).c_str(), fields[k]);
+        field_ptrs_.clear();
+        for (auto& f : fields) field_ptrs_.push_back(f.data());
     }
 
 private:

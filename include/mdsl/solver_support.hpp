@@ -32,6 +32,8 @@
 #include "time_step.hpp"
 #include "wall_penetration.hpp"
 #include "domain_exits.hpp"
+#include "checkpoint.hpp"
+#include "signals.hpp"
 
 namespace mdsl {
 
@@ -305,43 +307,115 @@ public:
         return true;
     }
 
+    // The next output's number, for a checkpoint; a continued run may give a later end time.
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        a.value("clock.next_output", k_);
+        next_ = time_of(k_);
+    }
+
 private:
     double every_, t_end_, tol_, next_ = 0;
     detail::DecimalForm form_;
     std::uint64_t k_ = 1;
 };
 
-// The HDF5/XDMF snapshots and the CSV file of one run.
+// What a run has written, as a checkpoint records it: enough to continue the outputs.
+struct OutputsState {
+    std::uint64_t count = 0;      // output times written (snapshots and CSV blocks)
+    std::uint64_t csv_bytes = 0;  // length of the CSV file after them
+    double last_time = 0;
+    std::string last_snapshot;
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        a.value("outputs.count", count);
+        a.value("outputs.csv_bytes", csv_bytes);
+        a.value("outputs.last_time", last_time);
+        a.text("outputs.last_snapshot", last_snapshot);
+    }
+};
+
+// The HDF5/XDMF snapshots and the CSV file of one run. Given the state of a stopped run (from its
+// checkpoint), they continue its files: the snapshots after it are removed and numbered on from
+// there, the CSV file is cut back to its length then and appended to.
 class Outputs {
 public:
-    Outputs(const SolverInfo& info, const RunOptions& options) {
-        if (!options.out_dir.empty()) snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
+    Outputs(const SolverInfo& info, const RunOptions& options, const OutputsState* from = nullptr) {
+        if (from) state_ = *from;
+        if (!options.out_dir.empty()) {
+            if (from)
+                snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name,
+                                                              SnapshotWriter::Continue{std::size_t(from->count)});
+            else
+                snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
+        }
         if (!options.csv_path.empty()) {
-            csv_ = std::make_unique<CsvWriter>(options.csv_path, info.dim, options.csv_fields);
+            if (from)
+                csv_ = std::make_unique<CsvWriter>(options.csv_path, info.dim, options.csv_fields,
+                                                   CsvWriter::Continue{from->csv_bytes});
+            else
+                csv_ = std::make_unique<CsvWriter>(options.csv_path, info.dim, options.csv_fields);
             csv_path_ = options.csv_path;
+            state_.csv_bytes = csv_->bytes();
         }
     }
 
     void write(const SnapshotData& s) {
-        if (snapshots_) last_snapshot_ = snapshots_->write(s);
-        if (csv_) csv_->write(s);
-        last_time_ = s.time;
-        ++count_;
+        if (snapshots_) state_.last_snapshot = snapshots_->write(s);
+        if (csv_) {
+            csv_->write(s);
+            state_.csv_bytes = csv_->bytes();
+        }
+        state_.last_time = s.time;
+        ++state_.count;
     }
 
-    std::size_t count() const { return count_; }
-    double last_time() const { return last_time_; }
-    const std::string& last_snapshot() const { return last_snapshot_; }
+    std::size_t count() const { return std::size_t(state_.count); }
+    double last_time() const { return state_.last_time; }
+    const std::string& last_snapshot() const { return state_.last_snapshot; }
     std::string xdmf() const { return snapshots_ ? snapshots_->xdmf_path() : std::string(); }
     const std::string& csv() const { return csv_path_; }
+    const OutputsState& state() const { return state_; }
 
 private:
     std::unique_ptr<SnapshotWriter> snapshots_;
     std::unique_ptr<CsvWriter> csv_;
-    std::string last_snapshot_, csv_path_;
-    double last_time_ = 0;
-    std::size_t count_ = 0;
+    std::string csv_path_;
+    OutputsState state_;
 };
+
+// The output options a continued run must share with the run it continues (its snapshots are
+// numbered on in the same folder, its CSV file continued, its output times the same), written
+// into the checkpoint and compared on --restart.
+template <class Archive>
+void checkpoint_options(Archive& a, const RunOptions& o) {
+    std::string out = o.out_dir, csv = o.csv_path, fields = detail::join(o.csv_fields, ",");
+    double every = o.every;
+    a.text("run.out", out);
+    a.text("run.csv", csv);
+    a.text("run.csv_fields", fields);
+    a.value("run.every", every);
+    if constexpr (Archive::loading) {
+        auto same_path = [](const std::string& x, const std::string& y) {
+            if (x == y) return true;
+            if (x.empty() || y.empty()) return false;
+            std::error_code e1, e2;
+            return std::filesystem::weakly_canonical(x, e1) == std::filesystem::weakly_canonical(y, e2) && !e1 && !e2;
+        };
+        auto shown = [](const std::string& v) { return v.empty() ? std::string("''") : "'" + v + "'"; };
+        std::string differs;
+        if (!same_path(out, o.out_dir)) differs = "--out " + shown(out) + " (this run: " + shown(o.out_dir) + ")";
+        else if (!same_path(csv, o.csv_path)) differs = "--csv " + shown(csv) + " (this run: " + shown(o.csv_path) + ")";
+        else if (fields != detail::join(o.csv_fields, ","))
+            differs = "--csv-fields " + shown(fields) + " (this run: " + shown(detail::join(o.csv_fields, ",")) + ")";
+        else if (every != o.every)
+            differs = "--every " + detail::format_number(every) + " (this run: " + detail::format_number(o.every) + ")";
+        if (!differs.empty())
+            throw CheckpointError("cannot restart from '" + a.path() + "': the run it holds wrote its outputs with " +
+                                  differs + "; a continued run goes on with the same outputs, so give the same options");
+    }
+}
 
 // What the generated solver tells its run record about the scene.
 struct SceneFacts {
@@ -392,7 +466,11 @@ public:
                          threads_source_.empty() ? "--threads" : threads_source_.c_str(),
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
-            if (removed > 0)
+            if (!restarted_from_.empty())
+                std::fprintf(stderr, "  continuing from %s: t = %g s, step %llu (restart %llu)\n",
+                             restarted_from_.c_str(), restart_t_, static_cast<unsigned long long>(restart_step_),
+                             static_cast<unsigned long long>(restarts_));
+            else if (removed > 0)
                 std::fprintf(stderr, "  note: %zu particles lie outside the domain at the start and were removed\n",
                              removed);
         }
@@ -477,6 +555,77 @@ public:
                              "viscosity (\\parameter{alpha}) usually helps; a step of 0 or NaN means a number of the "
                              "scene under- or overflows",
                              out);
+    }
+
+    // The counters, tallies and extremes, for a checkpoint (checkpoint.hpp). The wall time is the
+    // sum over the runs of one continued run, as the particle-steps are.
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        a.value("record.removed", removed);
+        walls.checkpoint(a);
+        exits.checkpoint(a);
+        a.value("record.n_fluid", n_fluid_);
+        a.value("record.n_boundary", n_boundary_);
+        a.value("record.particle_steps", particle_steps_);
+        a.value("record.dt_min", dt_min_);
+        a.value("record.dt_max", dt_max_);
+        a.value("record.max_speed", max_speed_);
+        a.value("record.cfl_compared", cfl_compared_);
+        a.value("record.cfl_exceeded", cfl_exceeded_);
+        a.value("record.cfl_first_step", cfl_first_step_);
+        a.value("record.cfl_worst_ratio", cfl_worst_ratio_);
+        a.value("record.cfl_first_t", cfl_first_t_);
+        double wall = Archive::loading ? 0.0 : elapsed();
+        a.value("record.wall_s", wall);
+        std::uint64_t restarts = restarts_;
+        a.value("record.restarts", restarts);
+        if (Archive::loading) wall_before_ = wall, restarts_ = restarts + 1;
+    }
+
+    // Writes a checkpoint of the run (`save(writer)` names the state) and keeps its facts for
+    // the stats; false (with the reason kept) when it could not be written. The previous
+    // checkpoint, if any, is then still whole.
+    template <class Save>
+    bool write_checkpoint(const std::string& path, double t, std::uint64_t step, Save&& save) {
+        const auto t0 = std::chrono::steady_clock::now();
+        try {
+            CheckpointWriter w(path);
+            save(w);
+            w.commit();
+            ++checkpoints_;
+            checkpoint_bytes_ = w.array_bytes();
+        } catch (const std::exception& e) {
+            output_error_ = e.what();
+            return false;
+        }
+        checkpoint_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        checkpoint_path_ = path;
+        checkpoint_t_ = t;
+        checkpoint_step_ = step;
+        return true;
+    }
+
+    // This run continues the one a checkpoint holds (for the banner and the stats).
+    void restarted_from(const std::string& path, double t, std::uint64_t step) {
+        restarted_from_ = path;
+        restart_t_ = t;
+        restart_step_ = step;
+    }
+
+    // A checkpoint could not be written (exit 1); the previous one and the outputs stay.
+    int fail_checkpoint(std::uint64_t step, double t, const Outputs& out) { return fail_output(step, t, out); }
+
+    // SIGTERM or SIGINT stopped the run after step `step`, once its checkpoint was written (exit 5).
+    int stop_on_signal(int sig, std::uint64_t step, double t, const Outputs& out) {
+        std::fprintf(stderr,
+                     "%s: stopped by %s after step %llu, t = %.6g s; the checkpoint %s holds the run\n"
+                     "  continue it with: %s --restart %s (and the same --out, --csv and --every)\n",
+                     info_.scene_name.c_str(), RunSignals::name(sig), static_cast<unsigned long long>(step), t,
+                     checkpoint_path_.c_str(), info_.program.c_str(), checkpoint_path_.c_str());
+        if (!options_.quiet) print_outputs(out);
+        JsonObject stats = common(t, step, elapsed(), n_fluid_ - removed, "stopped", out);
+        stats.add("message", std::string("stopped by ") + RunSignals::name(sig));
+        return conclude(stats, exit_stopped);
     }
 
     // The start state fails the guard (or gives no usable time step): a problem of the scene,
@@ -652,8 +801,9 @@ private:
     }
 
     static double inf() { return std::numeric_limits<double>::infinity(); }
+    // Wall seconds of the run: this process's since start(), plus those of the runs it continues.
     double elapsed() const {
-        return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+        return wall_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     }
     double rate(double wall) const { return wall > 0 ? particle_steps_ / wall : 0.0; }
 
@@ -739,6 +889,26 @@ private:
         // the user set OMP_WAIT_POLICY or GOMP_SPINCOUNT.
         j.add("wait_policy", wait_policy_.value);
         j.add("wait_policy_source", wait_policy_.source);
+        // Checkpoints this run wrote (--checkpoint-every, --checkpoint-wall, SIGUSR1, SIGTERM) and
+        // what it continued (--restart).
+        JsonObject cp;
+        cp.add("written", static_cast<std::uint64_t>(checkpoints_));
+        cp.add("path", checkpoint_path_);
+        if (checkpoints_ > 0) {
+            cp.add("last_t", checkpoint_t_);
+            cp.add("last_step", static_cast<std::uint64_t>(checkpoint_step_));
+            cp.add("array_bytes", static_cast<std::uint64_t>(checkpoint_bytes_));
+            cp.add("write_s_total", checkpoint_s_);
+        }
+        j.add("checkpoints", cp);
+        j.add("restarts", static_cast<std::uint64_t>(restarts_));
+        if (!restarted_from_.empty()) {
+            JsonObject r;
+            r.add("path", restarted_from_);
+            r.add("t", restart_t_);
+            r.add("step", static_cast<std::uint64_t>(restart_step_));
+            j.add("restarted_from", r);
+        }
         j.add("outputs", static_cast<std::uint64_t>(out.count()));
         j.add("xdmf", out.xdmf());
         j.add("csv", out.csv());
@@ -766,6 +936,14 @@ private:
     bool cfl_compared_ = false;
     std::uint64_t cfl_exceeded_ = 0, cfl_first_step_ = 0;
     double cfl_worst_ratio_ = 0, cfl_first_t_ = 0;
+    double wall_before_ = 0;  // wall seconds of the runs this one continues
+    std::uint64_t restarts_ = 0;
+    std::string restarted_from_;
+    double restart_t_ = 0;
+    std::uint64_t restart_step_ = 0;
+    std::uint64_t checkpoints_ = 0, checkpoint_step_ = 0, checkpoint_bytes_ = 0;
+    double checkpoint_t_ = 0, checkpoint_s_ = 0;
+    std::string checkpoint_path_;
     std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
 };
 

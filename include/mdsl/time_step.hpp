@@ -65,6 +65,16 @@ struct StepSummary {
     TimeStepLimits limits;  // the limits dt_next is the smallest of, for the time-step guard's message
     real max_speed = 0;
     bool unhealthy = false;  // some fluid particle failed `healthy`
+
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        a.value("step.dt_next", dt_next);
+        a.value("step.limit_force", limits.force);
+        a.value("step.limit_acoustic", limits.acoustic);
+        a.value("step.limit_viscous", limits.viscous);
+        a.value("step.max_speed", max_speed);
+        a.value("step.unhealthy", unhealthy);
+    }
 };
 
 // The guard: a fluid particle is healthy while its values are finite and its density stays within

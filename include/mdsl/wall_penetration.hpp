@@ -28,6 +28,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -141,6 +142,25 @@ public:
     const std::vector<std::size_t>& per_wall() const { return per_wall_; }
     const std::vector<std::string>& names() const { return names_; }
     const First& first() const { return first_; }
+
+    // The tallies by particle id, for a checkpoint (checkpoint.hpp).
+    template <class Archive>
+    void checkpoint(Archive& a) {
+        const std::size_t n_walls = per_wall_.size(), n_ids = wall_of_.size();
+        std::vector<std::uint64_t> per_wall(per_wall_.begin(), per_wall_.end());
+        a.values("walls.per_wall", per_wall);
+        a.values("walls.wall_of", wall_of_);
+        a.values("walls.counted", counted_);
+        if (per_wall.size() != n_walls || wall_of_.size() != n_ids || counted_.size() != n_ids)
+            throw std::runtime_error("the checkpoint's wall tallies are not of this scene's walls and particles");
+        per_wall_.assign(per_wall.begin(), per_wall.end());
+        a.value("walls.total", total_);
+        a.value("walls.first.found", first_.found);
+        a.value("walls.first.id", first_.id);
+        a.value("walls.first.wall", first_.wall);
+        a.value("walls.first.step", first_.step);
+        a.value("walls.first.time", first_.time);
+    }
 
 private:
     std::vector<std::string> names_;

@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <system_error>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -48,6 +50,31 @@ public:
         put(header.c_str());
         flush();
     }
+
+    // A writer that continues the file of a run stopped after `bytes` bytes of it (a checkpoint's
+    // record): what the stopped run wrote after that is cut off, and the rows go on from there.
+    struct Continue {
+        std::uint64_t bytes;
+    };
+    CsvWriter(const std::string& path, int dim, const std::vector<std::string>& extra_fields, Continue from)
+        : path_(path), dim_(dim) {
+        for (const std::string& f : extra_fields) fields_.push_back(field_of(f));
+        std::error_code ec;
+        const std::uintmax_t size = std::filesystem::file_size(path, ec);
+        if (ec || size < from.bytes)
+            throw std::runtime_error("cannot continue CSV file '" + path + "': " +
+                                     (ec ? ec.message() : "it is shorter (" + std::to_string(size) +
+                                                              " bytes) than when the checkpoint was written (" +
+                                                              std::to_string(from.bytes) + " bytes)"));
+        std::filesystem::resize_file(path, from.bytes, ec);
+        if (ec) throw std::runtime_error("cannot cut CSV file '" + path + "' back to the checkpoint: " + ec.message());
+        file_ = std::fopen(path.c_str(), "ab");
+        if (!file_) throw std::runtime_error("cannot open CSV file '" + path + "' for writing: " + system_error_text(errno));
+        bytes_ = from.bytes;
+    }
+
+    // Bytes written so far (the header and the complete snapshots' rows).
+    std::uint64_t bytes() const { return bytes_; }
 
     CsvWriter(const CsvWriter&) = delete;
     CsvWriter& operator=(const CsvWriter&) = delete;
@@ -137,6 +164,8 @@ private:
     void flush() {
         errno = 0;
         if (std::fflush(file_) != 0) fail(errno);
+        const long at = std::ftell(file_);
+        if (at >= 0) bytes_ = std::uint64_t(at);
     }
     [[noreturn]] void fail(int err) const {
         throw std::runtime_error("cannot write CSV file '" + path_ + "': " + system_error_text(err));
@@ -146,6 +175,7 @@ private:
     int dim_;
     std::vector<Field> fields_;
     std::FILE* file_ = nullptr;
+    std::uint64_t bytes_ = 0;
     std::vector<std::size_t> rows_;  // fluid rows in id order, reused between snapshots
 };
 

@@ -145,6 +145,49 @@ public:
         remove_earlier_run();
     }
 
+    // A writer that continues a series of `count` snapshots (a run continued from a checkpoint
+    // written after its snapshot count - 1): the snapshots numbered count and up, the groups that
+    // reach them and the temporary files of the stopped run are removed, the earlier ones stay,
+    // and the indexes list exactly those; the next write() is snapshot `count`.
+    struct Continue {
+        std::size_t count;
+    };
+    SnapshotWriter(std::string dir, std::string basename, Continue from)
+        : dir_(std::move(dir)), basename_(std::move(basename)) {
+        xdmf_path_ = (std::filesystem::path(dir_) / (basename_ + ".xdmf")).string();
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+        std::error_code ec;
+        if (!std::filesystem::is_directory(dir_, ec))
+            throw std::runtime_error("cannot continue the snapshots in '" + dir_ +
+                                     "': the folder is gone (the checkpoint's run wrote " +
+                                     std::to_string(from.count) + " snapshots there)");
+        std::vector<std::filesystem::path> stale;
+        for (std::filesystem::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+            const std::string name = it->path().filename().string();
+            if (!ours(name) || it->is_directory()) continue;
+            if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0) stale.push_back(it->path());
+            else if (it->path().extension() == ".xdmf") stale.push_back(it->path());  // rewritten below
+            else if (last_number(name) >= from.count) stale.push_back(it->path());
+        }
+        if (ec) throw std::runtime_error("cannot list output directory '" + dir_ + "': " + ec.message());
+        std::stable_partition(stale.begin(), stale.end(),
+                              [&](const std::filesystem::path& p) { return p.extension() == ".xdmf"; });
+        for (const auto& p : stale) {
+            std::filesystem::remove(p, ec);
+            if (ec) throw std::runtime_error("cannot remove '" + p.string() + "' of the stopped run: " + ec.message());
+        }
+        for (std::size_t k = from.count > 0 ? from.count - 1 : 0; k < from.count; ++k)
+            if (!std::filesystem::exists(in_dir(numbered(k) + ".h5"), ec))
+                throw std::runtime_error("cannot continue the snapshots in '" + dir_ + "': " + numbered(k) +
+                                         ".h5, written before the checkpoint, is missing");
+        count_ = from.count;
+        if (count_ > 0) {
+            const std::vector<std::string> parts = index_parts(count_);
+            write_text(xdmf_path_, series_xml(parts));
+            for (const char* kind : kinds) write_text(kind_index_path(kind), series_xml(parts, {kind}));
+        }
+    }
+
     // Writes DIR/BASE_NNNNN.h5 (NNNNN = number of snapshots written before) and its XDMF piece,
     // any group of pieces it completes, and the index; returns the .h5 path.
     std::string write(const SnapshotData& s) {
@@ -214,6 +257,22 @@ private:
     }
 
     bool ours(const std::string& name) const { return is_snapshot_file(basename_, name); }
+
+    // The last snapshot number a file of ours holds: N of BASE_NNNNN.h5 or .xmf, L of
+    // BASE_FFFFF-LLLLL.xmf (0 for the indexes).
+    std::size_t last_number(const std::string& name) const {
+        if (name.rfind(basename_ + "_", 0) != 0) return 0;
+        std::string rest = name.substr(basename_.size() + 1);
+        rest = rest.substr(0, rest.find('.'));
+        const std::size_t dash = rest.find('-');
+        if (dash != std::string::npos) rest = rest.substr(dash + 1);
+        std::size_t n = 0;
+        for (const char c : rest) {
+            if (c < '0' || c > '9') return 0;
+            n = 10 * n + std::size_t(c - '0');
+        }
+        return n;
+    }
 
     void remove_earlier_run() const {
         std::vector<std::filesystem::path> found;
