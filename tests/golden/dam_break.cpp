@@ -463,6 +463,9 @@ int main(int argc, char** argv) {
     info.t_end = end_time;
     info.every = output_every;
     info.out_dir = "dam_break_out";
+    // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
+    const mdsl::CheckpointIdentity identity{info.scene_name, "b0ef2990bc47e470930c68fab3ae3b6e478fd3a295e60b20c109ab9cdc1acdbd",
+                                            mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
         const auto options = mdsl::parse_run_options(argc, argv, info);
@@ -472,6 +475,10 @@ int main(int argc, char** argv) {
         const mdsl::ThreadChoice threads = mdsl::choose_threads(options->threads);
         if (!threads.note.empty()) std::fprintf(stderr, "%s: warning: %s\n", info.program.c_str(), threads.note.c_str());
         mdsl::set_threads(threads.used);
+        // SIGTERM and SIGINT stop the run after the step under way with a checkpoint; SIGUSR1
+        // writes one and the run goes on (signals.hpp).
+        mdsl::RunSignals signals;
+        const bool restart = !options->restart_path.empty();
 
         doing = "making the particles";
         Particles particles = make_particles();
@@ -481,27 +488,68 @@ int main(int argc, char** argv) {
                                mdsl::SceneFacts{mass, mdsl::padded3(domain_lo), mdsl::padded3(domain_hi), { "floor", "left_wall", "right_wall" },
                                                 particles.size()});
         record.count_initial(particles.kind);
-        doing = "preparing the start";
-        record.removed += sort_particles(grid, particles, record.exits, 0.0);
-        walls.balance(grid, particles, kernel, eos, gravity, support2);
-        particles.save_start(false);
-        Evaluator at_start{grid, particles, record, 0.0, 0, 0};
-        integrator.start(at_start);  // the rates of the start state
-        mdsl::StepSummary step_summary = time_step.next(mdsl::measure(particles, rho0));
-        record.start(c0, rho0, grid.n_cells(), threads, h, dx);
-        // The start must pass the guard before anything is written, let alone called good.
-        if (const auto problem = mdsl::check_start(particles, rho0, c0, step_summary, record.exits))
-            return record.fail_start(*problem);
 
-        doing = "running";
-        mdsl::Outputs outputs(info, *options);
-        if (!record.write(outputs, snapshot(particles, 0.0, 0))) return record.fail_output(0, 0.0, outputs);
-        mdsl::OutputClock clock(options->every, options->t_end);
-        mdsl::Progress progress(options->t_end, options->quiet);
-        const mdsl::TimeStepGuard step_guard(step_summary.dt_next);
-
+        // The state of the run between two steps: what a checkpoint holds, named once for writing
+        // it and for reading it back (checkpoint.hpp). The particles come with the rates of their
+        // last evaluation; the grid is not in it, as every step sorts the particles into it again
+        // before it is read.
         double t = 0;
         std::uint64_t step = 0;
+        mdsl::StepSummary step_summary;
+        double dt_start = 0;  // the step the control gave at t = 0, for the time-step guard
+        mdsl::OutputClock clock(options->every, options->t_end);
+        mdsl::CheckpointClock checkpoints(options->checkpoint_every, options->checkpoint_wall);
+        auto run_state = [&](auto& a) {
+            mdsl::checkpoint_options(a, *options);
+            a.value("run.t", t);
+            a.value("run.step", step);
+            a.value("run.dt_start", dt_start);
+            step_summary.checkpoint(a);
+            clock.checkpoint(a);
+            checkpoints.checkpoint(a);
+            particles.checkpoint(a);
+            record.checkpoint(a);
+        };
+        mdsl::OutputsState written;  // of the run a checkpoint holds
+        if (restart) {
+            doing = "reading the checkpoint";
+            mdsl::CheckpointReader in(options->restart_path);
+            mdsl::CheckpointIdentity theirs;
+            theirs.checkpoint(in);
+            const std::string why = mdsl::CheckpointIdentity::refusal(identity, theirs);
+            if (!why.empty()) throw mdsl::CheckpointError("cannot restart from '" + in.path() + "': " + why);
+            run_state(in);
+            written.checkpoint(in);
+            record.restarted_from(in.path(), t, step);
+        } else {
+            doing = "preparing the start";
+            record.removed += sort_particles(grid, particles, record.exits, 0.0);
+            walls.balance(grid, particles, kernel, eos, gravity, support2);
+            particles.save_start(false);
+            Evaluator at_start{grid, particles, record, 0.0, 0, 0};
+            integrator.start(at_start);  // the rates of the start state
+            step_summary = time_step.next(mdsl::measure(particles, rho0));
+            dt_start = step_summary.dt_next;
+        }
+        record.start(c0, rho0, grid.n_cells(), threads, h, dx);
+        // The start must pass the guard before anything is written, let alone called good.
+        if (!restart)
+            if (const auto problem = mdsl::check_start(particles, rho0, c0, step_summary, record.exits))
+                return record.fail_start(*problem);
+
+        doing = "running";
+        mdsl::Outputs outputs(info, *options, restart ? &written : nullptr);
+        if (!restart && !record.write(outputs, snapshot(particles, 0.0, 0))) return record.fail_output(0, 0.0, outputs);
+        auto save = [&](mdsl::CheckpointWriter& w) {
+            mdsl::CheckpointIdentity ours = identity;
+            ours.checkpoint(w);
+            run_state(w);
+            mdsl::OutputsState now = outputs.state();
+            now.checkpoint(w);
+        };
+        mdsl::Progress progress(options->t_end, options->quiet);
+        const mdsl::TimeStepGuard step_guard(dt_start);
+
         while (!clock.done(t) && (options->max_steps == 0 || step < options->max_steps)) {
             const real dt = static_cast<real>(clock.clip(t, step_summary.dt_next));
             const double t_next = clock.advance(t, dt);
@@ -527,6 +575,21 @@ int main(int argc, char** argv) {
             }
             if (clock.output_due(t) && !record.write(outputs, snapshot(particles, t, step)))
                 return record.fail_output(step, t, outputs);
+            // A checkpoint on schedule, when SIGUSR1 asked for one, and before a stop by SIGTERM or
+            // SIGINT; it only reads the state, so a run that writes them takes the same steps.
+            const bool scheduled = checkpoints.due(t), asked = signals.checkpoint_asked();
+            const int stop = signals.stop();
+            if (scheduled || asked || stop != 0) {
+                if (!record.write_checkpoint(options->checkpoint_path, t, step, save)) {
+                    progress.finish();
+                    return record.fail_checkpoint(step, t, outputs);
+                }
+                checkpoints.written();
+            }
+            if (stop != 0) {
+                progress.finish();
+                return record.stop_on_signal(stop, step, t, outputs);
+            }
             progress.update(t, dt, step, particles.size());
         }
         progress.finish();
