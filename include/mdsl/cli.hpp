@@ -36,8 +36,8 @@ struct RunOptions {
     std::uint64_t max_steps = 0;           // --max-steps: stop after this many steps; 0 = no limit
     double checkpoint_every = 0;           // --checkpoint-every: simulated seconds between checkpoints; 0 = none
     double checkpoint_wall = 0;            // --checkpoint-wall: wall seconds between checkpoints; 0 = none
-    std::string checkpoint_path;           // --checkpoint: where checkpoints go (default DIR/SCENE_checkpoint.h5)
-    std::string restart_path;              // --restart: the checkpoint to continue; empty = a new run
+    std::string checkpoint_path{};         // --checkpoint: where checkpoints go (default DIR/SCENE_checkpoint.h5)
+    std::string restart_path{};            // --restart: the checkpoint to continue; empty = a new run
 };
 
 // What the generated solver knows about itself; t_end, every and out_dir are the defaults.

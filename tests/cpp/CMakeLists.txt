@@ -23,7 +23,8 @@ set(MDSL_TEST_SOURCES
   test_output_paths.cpp
   test_run_guards.cpp
   test_walls.cpp
-  test_wall_motion.cpp)
+  test_wall_motion.cpp
+  test_checkpoint.cpp)
 
 # Warnings are for our own code only; they are not pushed onto users of mdsl::runtime.
 set(MDSL_TEST_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
