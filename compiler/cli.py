@@ -35,6 +35,9 @@ Compile an SPH scene description (.mdsl) into a standalone C++/OpenMP solver.
   mdslc dam_break.mdsl --emit exe -o solver   build the solver executable directly
   mdslc dam_break.mdsl --emit ir              print the solver IR as JSON
   mdslc - -o solver.cpp < dam_break.mdsl      read the scene from standard input
+  mdslc sweep study.toml [--run-local]        a parameter study: one solver per distinct
+                                              compile-time values, a Slurm job array and a
+                                              local runner (mdslc sweep --help, docs/batch.md)
 
 The language is described in docs/language.md. The generated solver has its own --help
 (run time, output interval, HDF5/XDMF snapshots, CSV, statistics, threads)."""
@@ -290,6 +293,9 @@ def _depfile_text(target: str, scene: str) -> str:
 # --- the command ---------------------------------------------------------------------------------
 
 def run(argv: Sequence[str]) -> int:
+    if argv and argv[0] == "sweep":            # `mdslc sweep STUDY.toml` (a scene: ./sweep)
+        from . import sweep
+        return sweep.main(argv[1:])
     args = make_parser().parse_args(join_dash_values(argv))
     try:
         return _run(args)
