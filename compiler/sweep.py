@@ -605,8 +605,8 @@ def build_variants(plan: Plan, variants: Sequence[Variant], verbose: bool = Fals
 def write_folder(plan: Plan, variants: Sequence[Variant], runs: Sequence[Run]) -> None:
     from . import cli
     folder = plan.folder
-    for run in runs:
-        (folder / run.folder).mkdir(parents=True, exist_ok=True)
+    for sub in ["scenes", "bin"] + [run.folder for run in runs]:
+        (folder / sub).mkdir(parents=True, exist_ok=True)
     for v in variants:
         cli.write_atomic(str(folder / "scenes" / f"{v.name}.mdsl"), v.text.encode())
     rows = ["index\trun\tcheckpoint\tcommand"]
@@ -871,6 +871,16 @@ def main(argv: Sequence[str]) -> int:
     except resources.InstallationError as e:
         sys.stderr.write(f"mdslc sweep: error: {e}\n")
         return EXIT_USER
+    except OSError as e:                          # the sweep folder: unwritable, full disk
+        sys.stderr.write(f"mdslc sweep: error: {e.strerror or e}"
+                         + (f": '{e.filename}'" if e.filename else "") + "\n")
+        return EXIT_USER
+    except Exception as e:
+        from .cli import OutputError
+        if isinstance(e, OutputError):
+            sys.stderr.write(f"mdslc sweep: error: {e}\n")
+            return EXIT_USER
+        raise
 
 
 def _main(args: argparse.Namespace) -> int:
