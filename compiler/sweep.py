@@ -640,7 +640,7 @@ def slurm_script(plan: Plan, n_runs: int) -> str:
     s = plan.slurm
     launcher = s.get("launcher", "srun")
     if launcher == "srun":
-        launcher = 'srun --ntasks=1 --cpus-per-task="$SLURM_CPUS_PER_TASK"'
+        launcher = f'srun --ntasks=1 --cpus-per-task="${{SLURM_CPUS_PER_TASK:-{plan.threads}}}"'
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(resources.template_dir())),
                              undefined=jinja2.StrictUndefined, trim_blocks=True,
                              lstrip_blocks=True, keep_trailing_newline=True, autoescape=False)
@@ -911,9 +911,11 @@ def _main(args: argparse.Namespace) -> int:
     _say(f"{len(runs)} runs of {len(variants)} solver(s) ({built} built, {reused} reused) "
          f"in {plan.folder}")
     if not args.run_local:
-        print(f"submit on Slurm:  sbatch {plan.folder / 'sweep.sbatch'}")
-        print(f"or run here:      mdslc sweep {args.sweep_file} --run-local")
-        print(f"then collect:     mdslc sweep {args.sweep_file} --collect")
+        again = shlex.join(["mdslc", "sweep", args.sweep_file]
+                           + (["-o", args.output] if args.output else []))
+        print(f"submit on Slurm:  sbatch {shlex.quote(str(plan.folder / 'sweep.sbatch'))}")
+        print(f"or run here:      {again} --run-local")
+        print(f"then collect:     {again} --collect")
         return EXIT_OK
     _say(f"running {len(runs)} runs, {jobs} at a time with {plan.threads} thread(s) each")
     try:

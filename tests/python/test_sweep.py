@@ -19,7 +19,7 @@ from conftest import REPO, SCENES, mdslc
 
 SCENE = SCENES / "sweep_dam.mdsl"
 
-sweep = pytest.importorskip("mdsl.sweep")
+from mdsl import sweep
 
 
 def _compiler_knows_runtime() -> bool:
