@@ -47,3 +47,8 @@ def test_installed_compiler_generates_the_same_code(installed, tmp_path):
     expected, _ = pipeline.compile_to_cpp(scene.read_text(), "seed.mdsl")
     assert (tmp_path / "out.cpp").read_text() == expected
     assert str(REPO) not in (tmp_path / "out.cpp").read_text()
+
+
+def test_installed_package_has_the_sweep_template(installed):
+    """`mdslc sweep` writes its Slurm script from templates/batch/ (a subfolder of the templates)."""
+    assert (installed / "mdsl" / "templates" / "batch" / "sweep.sbatch.j2").is_file()

@@ -349,3 +349,96 @@ def test_too_many_jobs_and_collect_without_a_sweep(tmp_path):
     assert "-j 1000" in err and "cores" in err
     err = _fails(tmp_path, _study(tmp_path), "--collect")
     assert "run 'mdslc sweep FILE' first" in err
+
+
+# --- the local runner, with a stub solver ----------------------------------------------------------
+
+LOCAL_STUB = """#!/bin/bash
+# Writes its argv to RUN/argv and a --stats file whose max_speed is 10 x the --set alpha value.
+# In STUB_MODE=wait it waits for SIGTERM, then exits 5 as the solver does after a checkpoint.
+while [ "$#" -gt 0 ]; do
+    all+=("$1")
+    case "$1" in
+        --stats) stats=$2 ;;
+        --set) alpha=${2#alpha=} ;;
+    esac
+    shift
+done
+run=$(dirname "$stats")
+printf '%s\\n' "${all[@]}" > "$run/argv"
+if [ "${STUB_MODE:-}" = wait ]; then
+    trap 'echo TERM >> "$run/argv"; exit 5' TERM
+    touch "$run/ready"
+    for i in $(seq 300); do sleep 0.1; done
+    exit 9
+fi
+speed=$(awk -v a="$alpha" 'BEGIN { print 10 * a }')
+printf '{"status": "ok", "exit_status": 0, "steps": 7, "max_speed": %s}\\n' "$speed" > "$stats"
+"""
+
+
+@pytest.fixture
+def local_sweep(tmp_path, monkeypatch):
+    study = _study(tmp_path, extra="[checkpoint]\nwall = 600\n",
+                   parameters="g = [9.81, 4.905]\nalpha = [0.01, 0.03]\n")
+    monkeypatch.setattr(sweep, "runtime_names", lambda text, file: ("alpha",))
+    plan = sweep.read_plan(study)
+    variants, runs = sweep.expand(plan)
+    sweep.write_folder(plan, variants, runs)
+    for v in variants:
+        _executable(plan.folder / "bin" / v.name, LOCAL_STUB)
+    return plan, runs
+
+
+def test_local_runner_restarts_and_collects(local_sweep):
+    plan, runs = local_sweep
+    out = plan.folder
+    (out / "runs" / "0003" / "checkpoint.h5").write_bytes(b"stub")
+    assert sweep.run_local(plan, runs, jobs=2) == 0
+    for run in runs:
+        argv = (out / run.folder / "argv").read_text().splitlines()
+        restart = ["--restart", run.checkpoint] if run.index == 3 else []
+        assert argv == run.command[1:] + restart
+        assert (out / run.folder / "exit_status").read_text() == "0\n"
+    csv_path, png, n, ok = sweep.collect(out)
+    rows = list(csv.DictReader(csv_path.open()))
+    assert (n, ok) == (4, 4) and png is not None
+    assert [(r["g"], r["alpha"], r["variant"]) for r in rows] == \
+        [("9.81", "0.01", "v0"), ("9.81", "0.03", "v0"), ("4.905", "0.01", "v1"), ("4.905", "0.03", "v1")]
+    assert [float(r["max_speed"]) for r in rows] == pytest.approx([0.1, 0.3, 0.1, 0.3])
+    # Done runs with the same command are not run again; a changed command is.
+    (out / "runs" / "0000" / "argv").unlink()
+    assert sweep.run_local(plan, runs, jobs=2) == 0
+    assert not (out / "runs" / "0000" / "argv").exists()
+    runs[0].command.append("--max-steps=9")
+    assert sweep.run_local(plan, runs, jobs=2) == 0
+    assert (out / "runs" / "0000" / "argv").read_text().splitlines()[-1] == "--max-steps=9"
+
+
+def test_local_runner_interrupted_sends_sigterm(local_sweep, tmp_path):
+    """Ctrl-C: every running solver gets SIGTERM (it checkpoints and exits 5); the runs not yet
+    started stay not run."""
+    plan, runs = local_sweep
+    code = (f"import sys; sys.path[:0] = {sys.path!r}\n"
+            "from mdsl import sweep\n"
+            "sweep.runtime_names = lambda text, file: ('alpha',)\n"
+            f"plan = sweep.read_plan(__import__('pathlib').Path({str(plan.file)!r}))\n"
+            "variants, runs = sweep.expand(plan)\n"
+            "try:\n    sweep.run_local(plan, runs, jobs=2)\n"
+            "except KeyboardInterrupt:\n    sys.exit(130)\n")
+    proc = subprocess.Popen([sys.executable, "-c", code], env=dict(os.environ, STUB_MODE="wait"),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    out = plan.folder
+    deadline = time.monotonic() + 30
+    while not all((out / f"runs/000{i}/ready").exists() for i in (0, 1)):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=30) == 130, proc.communicate()
+    for i in (0, 1):
+        assert (out / f"runs/000{i}/argv").read_text().splitlines()[-1] == "TERM"
+        assert (out / f"runs/000{i}/exit_status").read_text() == "5\n"
+    assert not (out / "runs/0002/argv").exists()
+    rows = list(csv.DictReader(sweep.collect(out)[0].open()))
+    assert [r["exit_status"] for r in rows] == ["5", "5", "", ""]
+    assert [r["status"] for r in rows] == ["no stats", "no stats", "not run", "not run"]
