@@ -365,11 +365,14 @@ def read_plan(path: Path, output: Optional[str] = None) -> Plan:
     parameters = []
     for pname, spec in params_t.items():
         if pname not in known and pname not in runtime:
+            notes = ["its parameters are: " + ", ".join(known),
+                     "a parameter is a \\parameter name of the scene or of its models "
+                     "(docs/language.md)"]
+            if pname in check._NUMERIC:
+                notes.append(f"'{pname}' is a command of its own (\\{pname}), not a "
+                             "\\parameter: a sweep varies \\parameter values only")
             raise SweepError(f"scene '{scene.name}' has no parameter '{pname}'",
-                             loc.at(pname, "parameters"),
-                             notes=["its parameters are: " + ", ".join(known),
-                                    "a parameter is a \\parameter name of the scene or of its "
-                                    "models (docs/language.md)"])
+                             loc.at(pname, "parameters"), notes=notes)
         vals, log = _values(pname, spec, loc)
         parameters.append(Parameter(pname, vals, log, pname in runtime))
 
@@ -561,7 +564,22 @@ def _check_variants(plan: Plan, variants: Sequence[Variant], folder: Path) -> No
             values = ", ".join(f"{k} = {format_value(x)}" for k, x in v.values.items())
             raise SweepError(f"the scene with {values} has errors:\n"
                              + render_all(e.diagnostics, {name: v.text, **e.sources}),
-                             str(plan.file)) from None
+                             _blame(plan, v, e.diagnostics)) from None
+
+
+def _blame(plan: Plan, v: Variant, diagnostics) -> str:
+    """Where in the sweep file the value is that a variant's first error points at (its
+    \\parameter line), else the sweep file."""
+    _, text = _load_toml(plan.file)
+    loc = _Locator(str(plan.file), text)
+    tree = parser.parse(v.text, "variant", DiagnosticSink())
+    lines = {d.span.line for d in diagnostics if getattr(d, "span", None) is not None}
+    for cmd in tree.commands:
+        if cmd.name == "parameter" and cmd.args and cmd.span.line in lines:
+            name = cmd.args[0].text.strip()
+            if name in v.values:
+                return loc.at(name, "parameters")
+    return str(plan.file)
 
 
 def build_variants(plan: Plan, variants: Sequence[Variant], verbose: bool = False) -> Tuple[int, int]:
@@ -910,6 +928,12 @@ def _main(args: argparse.Namespace) -> int:
     write_folder(plan, variants, runs)
     _say(f"{len(runs)} runs of {len(variants)} solver(s) ({built} built, {reused} reused) "
          f"in {plan.folder}")
+    if len(runs) > 1001:
+        _say(f"warning: {len(runs)} runs: Slurm's default MaxArraySize allows array indices up "
+             "to 1000; ask your admins, or split the study")
+    if re.search(r"\s", str(plan.folder)):
+        _say(f"warning: the sweep folder '{plan.folder}' has a space in its path: sweep.sbatch's "
+             "#SBATCH --chdir cannot hold it (the local runner can); choose another folder")
     if not args.run_local:
         again = shlex.join(["mdslc", "sweep", args.sweep_file]
                            + (["-o", args.output] if args.output else []))

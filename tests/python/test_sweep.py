@@ -340,8 +340,15 @@ def test_unknown_key_and_missing_scene(tmp_path):
 
 
 def test_value_outside_the_rule_is_refused_before_any_build(tmp_path):
-    err = _fails(tmp_path, _study(tmp_path, parameters="g = [9.81, -1]\n"))
-    assert "g = -1" in err and "v1.mdsl:" in err and "0 or more" in err
+    study = _study(tmp_path, parameters="alpha = [0.01, 0.1]\ng = [9.81, -1]\n")
+    err = _fails(tmp_path, study)
+    assert err.startswith(f"{study}:7:1: error: the scene with alpha = 0.01, g = -1 has errors")
+    assert "v1.mdsl:" in err and "must be 0 or more, found -1" in err
+
+
+def test_a_command_is_not_a_parameter(tmp_path):
+    err = _fails(tmp_path, _study(tmp_path, parameters="spacing = [0.02, 0.01]\n"))
+    assert "has no parameter 'spacing'" in err and "a command of its own (\\spacing)" in err
 
 
 def test_too_many_jobs_and_collect_without_a_sweep(tmp_path):
