@@ -449,3 +449,23 @@ def test_local_runner_interrupted_sends_sigterm(local_sweep, tmp_path):
     rows = list(csv.DictReader(sweep.collect(out)[0].open()))
     assert [r["exit_status"] for r in rows] == ["5", "5", "", ""]
     assert [r["status"] for r in rows] == ["no stats", "no stats", "not run", "not run"]
+
+
+def test_the_worked_example_of_docs_batch_md(tmp_path):
+    """examples/dam_break_sweep.toml is a valid study: 2 x 2 values, 4 solvers, and run 1's
+    command is the one docs/batch.md shows."""
+    plan = sweep.read_plan(REPO / "examples" / "dam_break_sweep.toml", str(tmp_path / "study"))
+    variants, runs = sweep.expand(plan)
+    assert [p.name for p in plan.parameters] == ["alpha", "cfl"]
+    assert [r.values for r in runs] == [{"alpha": a, "cfl": c} for a in (0.01, 0.05) for c in (0.1, 0.2)]
+    assert len(variants) == 4 and plan.threads == 2
+    doc = (REPO / "docs" / "batch.md").read_text()
+    shown = doc.split("this is run 1 (alpha = 0.01, cfl = 0.2):\n\n```text\n")[1].split("```")[0]
+    assert shown.replace("\\\n  ", "").split() == runs[1].command
+    plan.folder.mkdir()
+    sweep.write_folder(plan, variants, runs)
+    script = (plan.folder / "sweep.sbatch").read_text()
+    for line in doc.split("The script asks for the following:\n\n```text\n")[1].split("```")[0].splitlines():
+        directive = line.split("#", 2)[1].strip() if line.startswith("#SBATCH") else None
+        if directive and "<" not in directive:
+            assert "#" + directive + "\n" in script, directive
