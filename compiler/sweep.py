@@ -707,6 +707,7 @@ def run_local(plan: Plan, runs: Sequence[Run], jobs: int, rerun: bool = False) -
         d = folder / run.folder
         d.mkdir(parents=True, exist_ok=True)
         _remove(d / "exit_status")
+        _remove(d / "stats.json")                  # a failed run must not show older stats
         (d / "command").write_text(shlex.join(run.command) + "\n")
         cmd = list(run.command)
         if (folder / run.checkpoint).is_file():
