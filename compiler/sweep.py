@@ -541,7 +541,8 @@ def _inputs_digest() -> str:
     h = hashlib.sha256(__version__.encode())
     files = [Path(p) for p in codegen.template_files()]
     files += sorted(resources.include_dir().rglob("*.hpp"))
-    files += sorted(Path(__file__).resolve().parent.rglob("*.py"))
+    files += sorted(p for p in Path(__file__).resolve().parent.rglob("*.py")
+                    if p.name not in ("sweep.py", "plot.py"))      # they build nothing
     for p in files:
         h.update(str(p).encode())
         try:
