@@ -105,8 +105,9 @@ class CheckpointWriter {
 public:
     static constexpr bool loading = false;
 
-    explicit CheckpointWriter(std::string path)
-        : path_(std::move(path)), tmp_(path_ + ".tmp"), file_(create(tmp_), H5Fclose) {
+    // `compression`: deflate level of the arrays (0 = none; --compress).
+    explicit CheckpointWriter(std::string path, int compression = 0)
+        : path_(std::move(path)), tmp_(path_ + ".tmp"), file_(create(tmp_), H5Fclose), compression_(compression) {
         if (!file_.ok()) fail("cannot create the file");
     }
     CheckpointWriter(const CheckpointWriter&) = delete;
@@ -145,7 +146,8 @@ public:
         const hsize_t n = v.size();
         detail::H5Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
         const hid_t type = detail::h5_native_type<T>();
-        detail::H5Handle set(H5Dcreate2(file_.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+        detail::H5Handle create(detail::compressed_layout(1, &n, 65536, compression_), H5Pclose);
+        detail::H5Handle set(H5Dcreate2(file_.get(), name, type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
                              H5Dclose);
         if (!space.ok() || !set.ok() || (n > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0))
             fail(std::string("cannot write '") + name + "'");
@@ -183,6 +185,7 @@ private:
 
     std::string path_, tmp_;
     detail::H5Handle file_;
+    int compression_ = 0;
     bool committed_ = false;
     std::uint64_t bytes_ = 0;
 };

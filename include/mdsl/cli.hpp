@@ -38,6 +38,7 @@ struct RunOptions {
     double checkpoint_wall = 0;            // --checkpoint-wall: wall seconds between checkpoints; 0 = none
     std::string checkpoint_path{};         // --checkpoint: where checkpoints go (default DIR/SCENE_checkpoint.h5)
     std::string restart_path{};            // --restart: the checkpoint to continue; empty = a new run
+    int compress = 0;                      // --compress: deflate level of snapshots and checkpoints; 0 = none
 };
 
 // What the generated solver knows about itself; t_end, every and out_dir are the defaults.
@@ -94,7 +95,7 @@ inline const std::vector<OptionSpec>& option_specs() {
         {"--csv-fields", "LIST"}, {"--threads", "N"},       {"--stats", "FILE.json"},
         {"--quiet", nullptr},     {"--max-snapshots", "N"}, {"--max-steps", "N"},
         {"--checkpoint-every", "T"}, {"--checkpoint-wall", "S"}, {"--checkpoint", "FILE.h5"},
-        {"--restart", "FILE.h5"}, {"--help", nullptr},
+        {"--restart", "FILE.h5"}, {"--compress", "LEVEL"}, {"--help", nullptr},
     };
     return specs;
 }
@@ -227,6 +228,8 @@ inline std::string help_text(const SolverInfo& info) {
          "                     --csv-fields and --every as the run that wrote it (--t-end may be later);\n"
          "                     its snapshots after the checkpoint are replaced, its CSV file cut back\n"
          "                     and continued: the result equals an uninterrupted run's bit for bit\n";
+    h += "  --compress LEVEL   chunk and compress (deflate, 1-9) the snapshots' and checkpoints' datasets;\n"
+         "                     every HDF5 reader (h5py, ParaView) reads them as they are (default: 0, none)\n";
     h += "  -h, --help         show this help and exit\n\n";
     h += "Signals:\n";
     h += "  SIGTERM, SIGINT    finish the step, write a checkpoint (--checkpoint), exit with status 5;\n"
@@ -354,6 +357,11 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
             o.checkpoint_path = value;
         } else if (name == "--restart") {
             o.restart_path = value;
+        } else if (name == "--compress") {
+            if (value.size() != 1 || value[0] < '0' || value[0] > '9')
+                throw UsageError("--compress expects a deflate level from 0 (none) to 9 (smallest), got '" + value +
+                                 "' (4 is a good trade: about 2x smaller at little cost)");
+            o.compress = value[0] - '0';
         }
     }
     if (o.checkpoint_path.empty()) o.checkpoint_path = default_checkpoint_path(o, info);

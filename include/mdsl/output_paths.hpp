@@ -1,7 +1,7 @@
 // Every file a run will write, checked before the first step.
 //
-// A run writes up to three things: the snapshots and their XDMF index under --out DIR, the CSV
-// file (--csv) and the statistics (--stats). Found only when they are written, a mistake costs
+// A run writes up to four things: the snapshots and their XDMF index under --out DIR, the CSV
+// file (--csv), the statistics (--stats) and its checkpoints (--checkpoint). Found only when they are written, a mistake costs
 // the whole run (--stats into a missing folder failed after the last step) or silently loses a
 // file (--csv X --stats X, or --csv DIR/scene.xdmf, each overwrote the other with exit 0). So
 // before any work the solver checks that each can be created or written, and that no two of
@@ -157,8 +157,13 @@ inline void check_output_paths(const RunOptions& o, const std::string& scene_nam
     }
 
     std::vector<detail::OutputFile> files;
+    // The checkpoint file too, when the run is asked to write checkpoints (a SIGTERM alone writes
+    // one where --checkpoint says; a mistake there is reported when it happens, exit 1).
+    const bool checkpoints = o.checkpoint_every > 0 || o.checkpoint_wall > 0;
     for (const auto& [option, path] : {std::pair<const char*, std::string>{"--csv", o.csv_path},
-                                       std::pair<const char*, std::string>{"--stats", o.stats_path}}) {
+                                       std::pair<const char*, std::string>{"--stats", o.stats_path},
+                                       std::pair<const char*, std::string>{
+                                           "--checkpoint", checkpoints ? o.checkpoint_path : std::string()}}) {
         if (path.empty()) continue;
         files.push_back({option, path, detail::resolved(path), detail::identity_of(path)});
     }

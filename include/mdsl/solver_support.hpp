@@ -343,12 +343,17 @@ class Outputs {
 public:
     Outputs(const SolverInfo& info, const RunOptions& options, const OutputsState* from = nullptr) {
         if (from) state_ = *from;
+        if (options.compress > 0 && !detail::deflate_available())
+            throw std::runtime_error("--compress " + std::to_string(options.compress) +
+                                     ": this solver's HDF5 library has no deflate filter (it was built without zlib); "
+                                     "run without --compress");
         if (!options.out_dir.empty()) {
             if (from)
                 snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name,
                                                               SnapshotWriter::Continue{std::size_t(from->count)});
             else
                 snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
+            snapshots_->set_compression(options.compress);
         }
         if (!options.csv_path.empty()) {
             if (from)
@@ -589,7 +594,7 @@ public:
     bool write_checkpoint(const std::string& path, double t, std::uint64_t step, Save&& save) {
         const auto t0 = std::chrono::steady_clock::now();
         try {
-            CheckpointWriter w(path);
+            CheckpointWriter w(path, options_.compress);
             save(w);
             w.commit();
             ++checkpoints_;

@@ -210,8 +210,39 @@ def test_restart_refuses_what_it_cannot_continue(solvers, reference, tmp_path):
         assert "Traceback" not in result.stderr and result.stderr.count("error:") == 1
 
 
-def test_a_checkpoint_that_cannot_be_written_stops_the_run(solvers, tmp_path):
-    result = solvers["demo"].run(*OUTPUTS, "--quiet", "--checkpoint-every", "0.001",
-                                 "--checkpoint", "no/such/folder/x.h5", cwd=tmp_path, expect=1)
-    assert "cannot write checkpoint 'no/such/folder/x.h5'" in result.stderr
-    assert "the outputs up to t = " in result.stderr
+def test_a_checkpoint_that_cannot_be_written_is_refused_or_stops_the_run(solvers, tmp_path):
+    demo = solvers["demo"]
+    # Asked for on a schedule: checked with the other outputs before the run starts.
+    early = demo.run(*OUTPUTS, "--quiet", "--checkpoint-every", "0.001", "--checkpoint", "no/such/folder/x.h5",
+                     cwd=tmp_path, expect=1)
+    assert "--checkpoint 'no/such/folder/x.h5'" in early.stderr and "snaps" not in early.stderr
+    assert not (tmp_path / "snaps").exists()
+    # Asked for by a signal only: the run stops with the reason and keeps what it wrote (exit 1).
+    proc = subprocess.Popen([str(demo.exe), *OUTPUTS, "--quiet", "--checkpoint", "no/such/folder/x.h5"],
+                            cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=300)
+    if proc.returncode != 0:  # 0: the run was done before the signal
+        assert proc.returncode == 1, err
+        assert "cannot write checkpoint 'no/such/folder/x.h5'" in err and "the outputs up to t = " in err
+
+
+def test_compressed_snapshots_and_checkpoints_hold_the_same_numbers(solvers, tmp_path):
+    demo = solvers["demo"]
+    plain, packed = tmp_path / "plain", tmp_path / "packed"
+    for folder, extra in ((plain, ()), (packed, ("--compress", "4"))):
+        folder.mkdir()
+        demo.run(*OUTPUTS, "--quiet", "--max-steps", "150", "--checkpoint-every", "0.005", *extra, cwd=folder)
+    names = [p.name for p in sorted((plain / "snaps").glob("*.h5"))]
+    assert len(names) >= 3 and "dam_break_checkpoint.h5" in names
+    for name in names:
+        with h5py.File(plain / "snaps" / name, "r") as a, h5py.File(packed / "snaps" / name, "r") as b:
+            keys = [k for k in a] if "fluid" not in a else [f"{g}/{k}" for g in ("fluid", "walls") for k in a[g]]
+            for key in keys:
+                assert np.array_equal(a[key][()], b[key][()], equal_nan=True), f"{name} {key}"
+            big = max(keys, key=lambda k: a[k].size)
+            assert b[big].compression == "gzip" and a[big].compression is None
+        assert (packed / "snaps" / name).stat().st_size < 0.9 * (plain / "snaps" / name).stat().st_size, name
+    bad = demo.run("--compress", "12", cwd=tmp_path, expect=1)
+    assert "--compress expects a deflate level from 0 (none) to 9" in bad.stderr

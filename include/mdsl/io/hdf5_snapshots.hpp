@@ -123,6 +123,23 @@ inline std::string h5_error_text() {
     return text + ")";
 }
 
+// The dataset creation properties of a dataset of dims[0] rows (rank 1 or 2): H5P_DEFAULT
+// (contiguous) without compression, else chunks of up to `chunk_rows` rows compressed with deflate
+// at `level`. A dataset of no rows stays contiguous (HDF5 refuses chunks of size 0).
+inline hid_t compressed_layout(int rank, const hsize_t* dims, std::size_t chunk_rows, int level) {
+    if (level <= 0 || dims[0] == 0) return H5Pcopy(H5P_DATASET_CREATE_DEFAULT);
+    const hid_t plist = H5Pcreate(H5P_DATASET_CREATE);
+    const hsize_t chunk[2] = {std::min<hsize_t>(dims[0], hsize_t(chunk_rows)), rank == 2 ? dims[1] : 1};
+    if (plist < 0 || H5Pset_chunk(plist, rank, chunk) < 0 || H5Pset_deflate(plist, unsigned(level)) < 0) {
+        if (plist >= 0) H5Pclose(plist);
+        return -1;
+    }
+    return plist;
+}
+
+// Whether this HDF5 library can compress (its deflate filter needs zlib).
+inline bool deflate_available() { return H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0; }
+
 }  // namespace detail
 
 class SnapshotWriter {
@@ -223,6 +240,11 @@ public:
         ++count_;  // only once the index lists it
         return path;
     }
+
+    // Datasets of the snapshots from now on chunked (a slab of rows per chunk) and compressed with
+    // deflate at `level` (1-9; 0 = contiguous and uncompressed, the default). Readers need nothing
+    // to be told: HDF5 decompresses on reading, and ParaView's readers go through HDF5.
+    void set_compression(int level) { compression_ = level; }
 
     const std::string& xdmf_path() const { return xdmf_path_; }
     // The index of one kind's series alone ("fluid" or "walls").
@@ -334,11 +356,12 @@ private:
                        hid_t mem_type, std::vector<T>& buf, Fill&& fill, const std::string& path) const {
         detail::H5Handle space(H5Screate_simple(rank, dims, nullptr), H5Sclose);
         if (!space.ok()) fail(std::string("cannot create dataspace for ") + name, path);
-        detail::H5Handle set(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
-                             H5Dclose);
-        if (!set.ok()) fail(std::string("cannot create dataset ") + name, path);
         const std::size_t rows = std::size_t(dims[0]);
         const std::size_t cols = rank == 2 ? std::size_t(dims[1]) : 1;
+        detail::H5Handle create(detail::compressed_layout(rank, dims, slab_rows, compression_), H5Pclose);
+        detail::H5Handle set(H5Dcreate2(group, name, file_type, space.get(), H5P_DEFAULT, create.get(), H5P_DEFAULT),
+                             H5Dclose);
+        if (!set.ok()) fail(std::string("cannot create dataset ") + name, path);
         // Zero particles: an empty dataset, nothing to transfer.
         for (std::size_t r0 = 0; r0 < rows; r0 += slab_rows) {
             const std::size_t r1 = std::min(rows, r0 + slab_rows);
@@ -533,6 +556,7 @@ private:
 
     std::string dir_, basename_, xdmf_path_;
     std::size_t count_ = 0;
+    int compression_ = 0;
     std::uintmax_t xml_bytes_ = 0;
     // Rows of one slab: 3 doubles each at most, 384 KiB of conversion buffer.
     static constexpr std::size_t slab_rows = 16384;
