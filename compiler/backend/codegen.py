@@ -18,6 +18,7 @@ from typing import Dict, List
 import jinja2
 
 from .. import ir
+from ..frontend.check import parameter_rule
 from ..ir import quantities
 from ..models import REGISTRY
 from ..models.registry import ROLES
@@ -117,6 +118,52 @@ def _comment(origin: ir.Origin) -> str:
     return _comment_text(f"{origin.text} (line {origin.line})" if origin.line else origin.text)
 
 
+def _cpp_type(kind: str) -> str:
+    return {"int": "int", "vector": "std::array<real, dim>"}.get(kind, "real")
+
+
+#: The C++ names of the range rules of frontend/check.py (include/mdsl/run_parameters.hpp).
+_RUN_RULES = ("positive", "nonnegative", "courant", "at_least_one", "count")
+#: Attributes every HDF5 snapshot has already (a run-time parameter is written beside them).
+_SNAPSHOT_ATTRIBUTES = ("time", "step", "dim")
+
+
+def _run_parameters(program: ir.Program) -> Dict[str, object]:
+    """The run-time parameters (\\runtime) as C++: the struct of their values with the scene's as
+    defaults, the table the solver's --set checks them against (include/mdsl/run_parameters.hpp),
+    and the members of RunModels: each constant computed from them, in the order of the folded
+    constants (each after what it reads), then the models built from them (_models)."""
+    if not program.runtime:
+        return {"run_parameters": [], "run_constants": [], "run_arg": "", "run_param": "",
+                "ev_run_arg": ""}
+    constants = {c.name: c for c in program.constants}
+    params = []
+    for index, (name, line) in enumerate(program.runtime):
+        name = _identifier(name, "parameter name")
+        if name in _SNAPSHOT_ATTRIBUTES:
+            raise ValueError(f"a run-time parameter may not be named {name!r}")
+        c = constants[name]
+        rule, requirement = parameter_rule(name)
+        assert rule in _RUN_RULES, rule
+        where = _comment(c.origin)
+        params.append({
+            "decl": f"{_cpp_type(c.kind)} {name} = {cpp_number(c.value)};",
+            "comment": _comment_text(f"{where}; run time: \\runtime{{{name}}} (line {line})"),
+            "spec": (f"{{{cpp_string_literal(name)}, mdsl::RunRule::{rule}, {cpp_string_literal(requirement)}, "
+                     f"{cpp_number(float(c.value))}, {cpp_string_literal(where)}}}"),
+            "read": f"p.{name} = static_cast<{_cpp_type(c.kind)}>(values[{index}]);",
+        })
+    members = []
+    for c in program.constants:
+        if not c.runtime:
+            continue
+        value = f"parameters.{c.name}" if c.runtime == c.name else c.runtime
+        members.append({"decl": f"{_cpp_type(c.kind)} {c.name} = {value};",
+                        "comment": _comment(c.origin)})
+    return {"run_parameters": params, "run_constants": members, "run_arg": ", run",
+            "run_param": ", const RunModels& run", "ev_run_arg": ", ev.run"}
+
+
 def _constant_decl(c: ir.Constant) -> str:
     if c.kind == "int":
         return f"constexpr int {c.name} = {cpp_number(int(c.value))};"
@@ -199,9 +246,33 @@ def _field_layout(chosen, dim: int) -> Dict[str, int]:
 _SWEEP_ROLES = ("gather_density", "gather_force", "after_step", "shift")
 
 
-def _call(piece) -> str:
+def _call(piece, prefix: str = "") -> str:
     args = "".join(f", {a}" for a in piece.call_args)
-    return f"{piece.instance}.pair(p, s{args});"
+    return f"{prefix}{piece.instance}.pair(p, s{args});"
+
+
+#: Where the sweeps reach a model built from run-time parameters (RunModels, see _run_models):
+#: the rows through their PairSource, the rates functions through their argument `run`, the
+#: step through its Evaluator.
+_RUN_PREFIX = {"rows": "source.run.", "rates": "run.", "step": "ev.run.", "main": "run."}
+#: Pieces the templates name directly; those that may be built from run-time parameters have a
+#: reference of their own in the context (integrator_*, time_step_*).
+_LITERAL_PIECES = ("kernel", "eos", "walls")
+
+
+def _runtime_pieces(chosen, runtime_constants) -> set:
+    """The instances built from a run-time constant (or from such an instance), in order."""
+    out: set = set()
+    for model in chosen:
+        for piece in model.pieces:
+            names = [a.rstrip("?") for a in piece.args] + [n for n, _ in piece.wrap]
+            if any(n in runtime_constants or n in out for n in names):
+                out.add(piece.instance)
+    bad = out & set(_LITERAL_PIECES)
+    if bad:
+        raise ValueError(f"{sorted(bad)} would be built from a run-time parameter, which the templates "
+                         "do not allow (the parameter's Param.fixed should say why)")
+    return out
 
 
 def _models(program: ir.Program) -> Dict[str, object]:
@@ -210,20 +281,31 @@ def _models(program: ir.Program) -> Dict[str, object]:
     Every line comes from the registry."""
     constants = {c.name: c for c in program.constants}
     chosen = [REGISTRY.get(m.family, m.name) for m in program.models]
+    runtime_constants = {c.name for c in program.constants if c.runtime}
+    run_pieces = _runtime_pieces(chosen, runtime_constants)
+
+    def ref(instance: str, where: str) -> str:
+        return (_RUN_PREFIX[where] if instance in run_pieces else "") + instance
+
     density = REGISTRY.get("density", program.model("density").name)
     fmt = {"dim": "dim", "integrate_density": "true" if density.integrates_density else "false"}
     fields = _field_layout(chosen, program.dim)
     sizes = {"1": 1, "dim": program.dim, "dim*dim": program.dim * program.dim}
     n_fields = sum(sizes[f.components] for m in chosen for f in m.fields)
     headers: List[str] = list(_CORE_HEADERS)
-    declarations, roles = [], {role: [] for role in ROLES}
+    declarations, run_declarations, roles = [], [], {role: [] for role in ROLES}
     instances = set()
     for model in chosen:
         for h in (model.header,) + model.extra_headers:
             if h not in headers:
                 headers.append(h)
         for piece in model.pieces:
-            roles[piece.role].append(piece.instance if piece.role in _SWEEP_ROLES else _call(piece))
+            if piece.role in ("after_step", "shift"):
+                roles[piece.role].append(ref(piece.instance, "step"))
+            elif piece.role in _SWEEP_ROLES:
+                roles[piece.role].append(ref(piece.instance, "rates"))
+            else:
+                roles[piece.role].append(_call(piece, _RUN_PREFIX["rows"] if piece.instance in run_pieces else ""))
             if piece.instance in instances:
                 continue    # a piece two models share (the continuity term)
             args = ", ".join(_model_arg(a, constants, fields, instances) for a in piece.args)
@@ -233,9 +315,11 @@ def _models(program: ir.Program) -> Dict[str, object]:
             for name, template in piece.wrap:     # optional terms, where the scene has them
                 if name in constants:
                     cpp_type, init = template.format(type=cpp_type), f"{{{init}, {name}}}"
-            declarations.append({
-                "decl": f"constexpr {cpp_type} {piece.instance}{init};",
-                "comment": _comment_text(f"{model.family} model '{model.name}': {model.title}")})
+            comment = _comment_text(f"{model.family} model '{model.name}': {model.title}")
+            if piece.instance in run_pieces:    # built in RunModels, from the run-time values
+                run_declarations.append({"decl": f"{cpp_type} {piece.instance}{init};", "comment": comment})
+            else:
+                declarations.append({"decl": f"constexpr {cpp_type} {piece.instance}{init};", "comment": comment})
     wall = REGISTRY.get("wall", program.model("wall").name)
     # The wall rows' density terms: the wall model's, or, where the density is not integrated,
     # the density model's (the wall model's continuity would have no rho to integrate).
@@ -246,12 +330,19 @@ def _models(program: ir.Program) -> Dict[str, object]:
     headers += [h for h in _RUNTIME_HEADERS if h not in headers]
     update = ""
     if wall.wall_update:
-        args = ", ".join(a if a in ("grid", "particles", "support2") else _model_arg(a, constants, fields, instances)
+        args = ", ".join(a if a in ("grid", "particles", "support2") else
+                         ("run." if a in runtime_constants else "") + _model_arg(a, constants, fields, instances)
                          for a in wall.wall_update)
         update = f"walls.update({args});"
     return {
         "headers": headers,
         "model_decls": declarations,
+        "run_model_decls": run_declarations,
+        # The pieces the templates name, where they are (a constexpr, or RunModels' member).
+        "integrator_step": ref("integrator", "step"),
+        "integrator_main": ref("integrator", "main"),
+        "time_step_step": ref("time_step", "step"),
+        "time_step_main": ref("time_step", "main"),
         "model_lines": [_comment_text(f"{m.family}: {m.name} - {m.title}") for m in chosen],
         "papers": [_comment_text(f"{m.name}: {m.paper}") for m in chosen],
         "fields": [{"decl": f"constexpr int {name} = {index};"} for name, index in fields.items()],
@@ -342,7 +433,8 @@ def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str
         "fixed_step": REGISTRY.get("timestep", program.model("timestep").name).fixed_step,
         "has_walls": bool(walls),
         "constants": [{"decl": _constant_decl(c), "comment": _comment(c.origin)}
-                      for c in program.constants],
+                      for c in program.constants if not c.runtime],
+        **_run_parameters(program),
         "fluid_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
                           for s in program.sources if s.role == "fluid"],
         "wall_sources": [{"call": _source_call(s, program.dim), "comment": _source_comment(s)}
@@ -359,6 +451,20 @@ def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str
     }
     if program.motions:
         out["headers"] = out["headers"] + ["mdsl/wall_motion.hpp"]
+    if program.runtime:
+        out["headers"] = out["headers"] + ["mdsl/run_parameters.hpp"]
+    # Gravity: a constexpr, or RunModels' (\\runtime{g}), as the rows, the start and main reach it.
+    run_gravity = any(c.name == "gravity" and c.runtime for c in program.constants)
+    out["gravity_rows"] = "source.run.gravity" if run_gravity else "gravity"
+    out["gravity_main"] = "run.gravity" if run_gravity else "gravity"
+    # The hydrostatic start reads gravity only with an integrated density.
+    start_run = run_gravity and out["integrate_density"]
+    out["gravity_start"] = "run.gravity" if start_run else "gravity"
+    out["start_run_param"] = ", const RunModels& run" if start_run else ""
+    out["start_run_arg"] = ", run" if start_run else ""
+    out["make_particles_params"] = ", ".join(
+        (["MovingWalls& moving"] if out["moving_walls"] else []) + (["const RunModels& run"] if start_run else []))
+    out["make_particles_args"] = ", ".join((["moving"] if out["moving_walls"] else []) + (["run"] if start_run else []))
     return out
 
 

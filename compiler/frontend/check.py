@@ -54,6 +54,7 @@ _COMMANDS: Dict[str, _Syntax] = {
     "periodic": _Syntax(("axes",), r"\periodic{x}"),
     "bodyforce": _Syntax(("ax, ay[, az]",), r"\bodyforce{2e-4, 0}"),
     "motion": _Syntax(("region", "kind", "numbers"), r"\motion{gate}{lift}{1.5, 0}"),
+    "runtime": _Syntax(("name",), r"\runtime{alpha}"),
 }
 
 _REQUIRED = ("system", "fluid", "density", "smoothing")
@@ -101,6 +102,58 @@ def _parameter_rule(name: str) -> Optional[str]:
 
 def _all_parameters() -> Tuple[str, ...]:
     return tuple(_SCENE_PARAMETERS) + REGISTRY.all_params()
+
+
+# \runtime{name}: names that are not (or not only) parameters and stay compile-time, with why.
+# Geometry: where the particles are, how many, the kernel support, the neighbour grid.
+_GEOMETRY = {
+    "spacing": "the particle spacing (\\spacing)",
+    "dx": "the particle spacing (\\spacing)",
+    "smoothing": "the smoothing length (\\smoothing: the kernel support, the neighbour grid, the "
+                 "wall layers)",
+    "h": "the smoothing length (\\smoothing: the kernel support, the neighbour grid, the wall "
+         "layers)",
+    "layers": "the number of wall layers (\\parameter{layers})",
+    "domain": "the domain (\\domain)",
+}
+_NOT_RUNTIME = {
+    "endtime": "the end time is a solver option already: --t-end T",
+    "output": "the output interval is a solver option already: --every DT",
+    "density": "the density (\\density) sets the particle mass and the equation of state, which "
+               "are built when the solver is compiled",
+    "rho0": "the density (\\density) sets the particle mass and the equation of state, which are "
+            "built when the solver is compiled",
+    "soundspeed": "the speed of sound (\\soundspeed) enters the equation of state, which is built "
+                  "when the solver is compiled",
+    "c0": "the speed of sound (\\soundspeed) enters the equation of state, which is built when "
+          "the solver is compiled",
+    "viscosity": "the fluid's viscosity (\\viscosity) decides which viscous terms are compiled",
+    "mu": "the fluid's viscosity (\\viscosity) decides which viscous terms are compiled",
+}
+
+
+def _fixed_reason(name: str) -> Optional[str]:
+    """Why a known \\parameter name cannot be run-time (None: it may be)."""
+    if name == "layers":
+        return None      # geometry: reported as such
+    for m in REGISTRY.models_with_param(name):
+        if m.param(name).fixed:
+            return m.param(name).fixed
+    return None
+
+
+def parameter_rule(name: str) -> Tuple[str, str]:
+    """The range rule of a \\parameter name and how it reads in a message ("courant", "greater
+    than 0 and at most 1"): what the solver checks a run-time value (--set) against."""
+    rule = _parameter_rule(name)
+    if rule is None:
+        raise KeyError(name)
+    return rule, _RULES[rule][1]
+
+
+def runtime_names() -> Tuple[str, ...]:
+    """Every \\parameter name a scene may mark \\runtime (where its model is chosen)."""
+    return tuple(n for n in _all_parameters() if n not in _GEOMETRY and _fixed_reason(n) is None)
 
 # ASCII only: Python's \d and float() also take Arabic-Indic or full-width digits ('١٠٠٠', '１０'),
 # which no C++ compiler or editor search would read as a number.
@@ -316,6 +369,8 @@ class _Checker:
         self.periodic_cmd: Optional[ast.Command] = None
         self.body_force: Optional[Tuple[Value, ...]] = None
         self.motions: List[Tuple[_Ref, str, Tuple[Value, ...]]] = []   # \motion: wall, kind, numbers
+        self.runtime: Dict[str, _Piece] = {}           # \runtime names -> where each is named
+        self.runtime_unknown: List[_Piece] = []        # \runtime names that are no parameter
 
     def error(self, message: str, span: Optional[Span], **kw) -> None:
         self.sink.error(message, span, **kw)
@@ -603,6 +658,80 @@ class _Checker:
         if v is not None:
             self.values[name.text] = v
 
+    def on_runtime(self, cmd: ast.Command) -> None:
+        """\\runtime{name}: the parameter becomes the solver's option --set name=VALUE. Names
+        that must stay compile-time are refused here with why; whether the scene's models use
+        the parameter is checked once the file is read (check_runtime)."""
+        name = _whole(cmd.args[0])
+        sweep = ("to run several values, a sweep (docs/batch.md) builds one solver per value")
+        if name.text in _GEOMETRY:
+            self.error(f"{_GEOMETRY[name.text]} cannot be a run-time parameter: it changes the "
+                       "geometry (where the particles are, how many, the neighbour grid), which "
+                       "must stay compile-time", name.span,
+                       helps=[f"remove '\\runtime{{{name.text}}}'; {sweep}"])
+            return
+        if name.text in _NOT_RUNTIME:
+            self.error(f"'{name.text}' cannot be a run-time parameter: {_NOT_RUNTIME[name.text]}",
+                       name.span, helps=[f"remove '\\runtime{{{name.text}}}'; {sweep}"])
+            return
+        if _parameter_rule(name.text) is None:
+            self.runtime_unknown.append(name)   # a region's name? known once the file is read
+            return
+        reason = _fixed_reason(name.text)
+        if reason is not None:
+            self.error(f"parameter '{name.text}' cannot be a run-time parameter: {reason}",
+                       name.span, helps=[f"remove '\\runtime{{{name.text}}}'; {sweep}"])
+            return
+        if name.text in self.runtime:
+            self.error(f"'\\runtime{{{name.text}}}' is given more than once", name.span,
+                       notes=[f"first given at {_at(self.runtime[name.text].span)}"],
+                       helps=["keep only one of them"])
+            return
+        self.runtime[name.text] = name
+
+    def check_runtime_names(self) -> None:
+        """The \\runtime names that are no parameter: a region's (geometry), or unknown."""
+        for name in self.runtime_unknown:
+            if name.text in self.regions:
+                self.error(f"region '{name.text}' cannot be a run-time parameter: it changes the "
+                           "geometry (where the particles are, how many, the neighbour grid), "
+                           "which must stay compile-time", name.span,
+                           helps=[f"remove '\\runtime{{{name.text}}}'; to run several shapes, a "
+                                  "sweep (docs/batch.md) builds one solver per scene"])
+                continue
+            known = runtime_names()
+            hint = did_you_mean(name.text, known)
+            self.error(f"unknown parameter {_found(name.text)} in '\\runtime'", name.span,
+                       notes=["the parameters that may be run-time are: " + ", ".join(known)],
+                       helps=[hint or r"write one parameter name, like '\runtime{alpha}'"])
+
+    def check_runtime(self, models: Tuple[ModelChoice, ...], gravity: Value) -> None:
+        """Once the models are known: a \\runtime parameter must be one of theirs (or g, in a
+        scene with gravity whose speed of sound is written, not derived from g)."""
+        used = {name for m in models for name, _ in m.params}
+        for name, piece in self.runtime.items():
+            if name == "g":
+                if gravity.value == 0:
+                    self.error("'\\runtime{g}' in a scene without gravity", piece.span,
+                               notes=["a scene without \\parameter{g} (or with g = 0) has no "
+                                      "gravity in its solver at all"],
+                               helps=["give the scene its gravity, '\\parameter{g}{9.81}': the "
+                                      "solver's --set g=... then changes it"])
+                elif "soundspeed" not in self.values:
+                    self.error("'\\runtime{g}' needs the scene's speed of sound written", piece.span,
+                               notes=["without \\soundspeed the speed of sound is derived from g "
+                                      "(the default c0), and it stays compile-time"],
+                               helps=["add '\\soundspeed{...}'"])
+                continue
+            if name in used:
+                continue
+            owners = REGISTRY.models_with_param(name)
+            self.error(f"parameter '{name}' is not used by this scene's models", piece.span,
+                       notes=[f"'{name}' belongs to " + ", ".join(f"{m.family} model '{m.name}'"
+                                                             for m in owners)],
+                       helps=[f"choose one of those models with '\\model{{{owners[0].family}}}"
+                              f"{{{owners[0].name}}}', or remove '\\runtime{{{name}}}'"])
+
     def on_domain(self, cmd: ast.Command) -> None:
         p = _whole(cmd.args[0])
         self.domain = _Ref(p.text, p.span, cmd)
@@ -857,6 +986,9 @@ class _Checker:
                                         self._support() * h.value + layers.value * dx.value, dim)
         viscosity = self.values.get("viscosity")
         models = self.resolve_models(viscous=viscosity is not None and viscosity.value > 0)
+        self.check_runtime_names()
+        if models is not None:
+            self.check_runtime(models, gravity)
         # Periodic axes and the body force (\periodic, \bodyforce).
         periodic = self.check_periodic(dim, domain, fluid_geom, walls, h, dx)
         body_force = self.check_body_force(dim)
@@ -897,6 +1029,7 @@ class _Checker:
             periodic=periodic,
             body_force=body_force,
             motions=tuple(m for m, _ in motions),
+            runtime=tuple((name, piece.span) for name, piece in self.runtime.items()),
         )
 
     def resolve_models(self, viscous: bool) -> Optional[Tuple[ModelChoice, ...]]:

@@ -185,6 +185,9 @@ class Scene:
     # component per axis; None: not given.
     body_force: Optional[Tuple[Value, ...]] = None
     motions: Tuple[Motion, ...] = ()  # the moving walls (\\motion), in source order
+    # \runtime{name}: the parameters the solver takes as --set name=VALUE (their values here
+    # are the defaults), with where each was marked; in source order.
+    runtime: Tuple[Tuple[str, Span], ...] = ()
 
     def models_of(self, family: str) -> Tuple[ModelChoice, ...]:
         return tuple(m for m in self.models if m.family == family)

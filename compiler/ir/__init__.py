@@ -154,6 +154,9 @@ class Constant:
     value: Union[Number, Vector]
     kind: str                 # "real" | "int" | "vector"
     origin: Origin
+    # Computed from a run-time parameter (\runtime): the C++ expression of it in the constants
+    # by name (the parameter itself: its name); "" for a constexpr.
+    runtime: str = ""
 
 
 @dataclass(frozen=True)
@@ -209,6 +212,10 @@ class Program:
     # (or a zero one) is given.
     body_force: Vector = ()
     motions: Tuple[WallMotion, ...] = ()  # the moving walls (\\motion), in scene order
+    # The run-time parameters (\runtime): (name, line of its \runtime), in scene order. Their
+    # values in `models` (or `gravity`) are the defaults of the solver's --set; `fold_constants`
+    # marks the constants computed from them (Constant.runtime).
+    runtime: Tuple[Tuple[str, int], ...] = ()
 
     def motion_of(self, region: str) -> Optional[WallMotion]:
         for m in self.motions:
@@ -253,6 +260,10 @@ class Program:
             if key == field:
                 return origin
         return Origin("derived")
+
+    @property
+    def runtime_names(self) -> Tuple[str, ...]:
+        return tuple(name for name, _ in self.runtime)
 
     def constant(self, name: str) -> Constant:
         for c in self.constants:

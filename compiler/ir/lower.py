@@ -328,6 +328,7 @@ def lower(scene: Scene, sink: DiagnosticSink) -> Optional[ir.Program]:
                     if scene.body_force is not None and any(v.value != 0 for v in scene.body_force)
                     else ()),
         motions=tuple(_wall_motion(m) for m in scene.motions),
+        runtime=tuple((name, span.line) for name, span in scene.runtime),
     )
 
 

@@ -25,13 +25,16 @@ def prune_unused_models(program: ir.Program) -> ir.Program:
                       viscosity artificial[alpha 0.01], viscosity laminar, ...)
     """
     kept: List[ir.ModelUse] = []
+    runtime = set(program.runtime_names)
     for m in program.models:
         model = REGISTRY.get(m.family, m.name)
         if model.without_gravity is not None and not program.has_gravity:
             # A term that only corrects for gravity (fourtakas2019) is its plain form without it.
             m = _become(m, REGISTRY.get(m.family, model.without_gravity), f"{m.name} without gravity")
             model = REGISTRY.get(m.family, m.name)
-        if model.coefficient is None or m.param(model.coefficient) != 0.0:
+        # A run-time coefficient (\runtime) is 0 only by default: the solver keeps the term.
+        if (model.coefficient is None or m.param(model.coefficient) != 0.0
+                or model.coefficient in runtime):
             kept.append(m)
         elif model.off is not None:
             kept.append(_become(m, REGISTRY.get(m.family, model.off),
@@ -102,17 +105,30 @@ def fold_constants(program: ir.Program) -> ir.Program:
         ir.Constant("end_time", p.end_time, "real", o("end_time")),
         ir.Constant("output_every", p.output_every, "real", o("output_every")),
     ]
+    runtime = set(p.runtime_names)
+    vertical = d - 1
     if p.has_gravity:
-        constants.append(ir.Constant("gravity", p.gravity, "vector", o("gravity")))
+        if "g" in runtime:
+            # g at run time (\runtime{g}): the vector is computed from it as lower.py does here.
+            constants.append(ir.Constant("g", -p.gravity[vertical], "real", o("gravity"), runtime="g"))
+            constants.append(ir.Constant(
+                "gravity", p.gravity, "vector", o("gravity"),
+                runtime="{" + ", ".join("-g" if k == vertical else "real(0)" for k in range(d)) + "}"))
+        else:
+            constants.append(ir.Constant("gravity", p.gravity, "vector", o("gravity")))
     wall = REGISTRY.get("wall", p.model("wall").name)
     if "wall_acceleration" in wall.wall_update:
         # The body acceleration a wall model extrapolates the fluid's pressure with: gravity and
         # any body force.
         body = p.body_force or (0.0,) * d
+        expr = ""
+        if "g" in runtime:     # the same sum from the run-time gravity
+            expr = "{" + ", ".join(f"gravity[{k}] + " + (f"body_force[{k}]" if p.has_body_force else "real(0)")
+                                   + " + real(0)" for k in range(d)) + "}"
         constants.append(ir.Constant("wall_acceleration",
                                      tuple(g + b + 0.0 for g, b in zip(p.gravity, body)), "vector",
                                      derived("gravity + body force, for the wall pressure", "gravity",
-                                             "body_force")))
+                                             "body_force"), runtime=expr))
     if p.has_body_force:
         constants.append(ir.Constant("body_force", p.body_force, "vector", o("body_force")))
     # The models' numbers: each parameter as written (or its default), then what each derives.
@@ -130,14 +146,22 @@ def fold_constants(program: ir.Program) -> ir.Program:
             if name not in names:
                 # A whole-number parameter (a count of steps) is an int in the C++.
                 kind = "int" if model.param(name).rule == "count" else "real"
-                constants.append(ir.Constant(name, int(value) if kind == "int" else value, kind, o(name)))
+                constants.append(ir.Constant(name, int(value) if kind == "int" else value, kind, o(name),
+                                             runtime=name if name in runtime else ""))
                 names.add(name)
         for dc in model.derives:
             if dc.name in names:
                 continue
             value = dc.compute(env)
+            expr = ""
+            if any(("g" if i == "gravity" else i) in runtime for i in dc.inputs):
+                if not dc.cpp:
+                    raise ValueError(f"{dc.name} comes from a run-time parameter but has no C++ "
+                                     "form (Derived.cpp); check.py should have refused it")
+                expr = dc.cpp
             constants.append(ir.Constant(dc.name, int(value) if dc.kind == "int" else value, dc.kind,
-                                         derived(_with_values(dc.text, model, m), *dc.inputs)))
+                                         derived(_with_values(dc.text, model, m), *dc.inputs),
+                                         runtime=expr))
             names.add(dc.name)
     return program.replace(constants=tuple(constants))
 

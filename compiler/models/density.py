@@ -14,7 +14,8 @@ _DELTA = Param("delta", "", 0.1, "nonnegative",
 # r_ji / (r^2 + eta^2): the factor 2 of psi is folded into the coefficient.
 _DIFFUSION_COEFF = Derived("diffusion_coeff", "real", "2*delta*h*c0",
                            ("delta", "smoothing_length", "sound_speed"),
-                           lambda e: 2.0 * e["delta"] * e["h"] * e["c0"])
+                           lambda e: 2.0 * e["delta"] * e["h"] * e["c0"],
+                           cpp="real(2) * delta * h * c0")
 
 MODELS = (
     Model(

@@ -55,7 +55,9 @@ def p_rho2_at_guard(pressure: float, c) -> float:
 
 _WRAP = (("background_pressure", "mdsl::BackgroundPressure<{type}>"),)
 _BACKGROUND = Param("background_pressure", "Pa", 0.0, "nonnegative",
-                    "background pressure p_b added to the pressure (0: none)", optional=True)
+                    "background pressure p_b added to the pressure (0: none)", optional=True,
+                    fixed="whether the equation of state has the term at all (0: none) is decided "
+                          "when the solver is compiled")
 
 MODELS = (
     Model(
@@ -69,7 +71,9 @@ MODELS = (
             # fluid is compressed (a liquid stiffens); gamma = 1 is the linear law.
             Param("gamma", "", 7.0, "at_least_one",
                   "Tait exponent (7 for water; a whole number up to 64 costs multiplications, "
-                  "any other a pow)"),
+                  "any other a pow)",
+                  fixed="it chooses the equation of state's power code (a whole number is computed "
+                        "by multiplications, any other by std::pow) when the solver is compiled"),
             _BACKGROUND,
         ),
         derives=(

@@ -68,6 +68,11 @@ class Param:
     # A term the value switches on (a background pressure): at 0 the parameter leaves no trace,
     # no constant is emitted and the pieces' wrappers of it (Piece.wrap) are left out.
     optional: bool = False
+    # Why the value must stay a compile-time constant, for the diagnostic of a scene that marks it
+    # \runtime; "" where it may be a run-time parameter (the solver's --set): then every constant
+    # derived from it has a C++ form (Derived.cpp) and the pieces built from it are objects the
+    # generated code may build at run time (backend/codegen.py checks both).
+    fixed: str = ""
 
 
 #: Read-only view of the numbers a derived constant may use: the scene's (h, dx, rho0, c0, mu,
@@ -83,6 +88,11 @@ class Derived:
     text: str              # how it is derived, for the comment in the generated code
     inputs: Tuple[str, ...]   # the scene's values it comes from (their origins point at them)
     compute: Callable[[Env], float]
+    # The same as a C++ expression of the constants by name, in the order `compute` takes the
+    # operations (so that a double build gives the same bits): the generated code computes it
+    # from a run-time parameter (\runtime) it comes from. "" for none: then no parameter it comes
+    # from may be run-time.
+    cpp: str = ""
 
 
 @dataclass(frozen=True)

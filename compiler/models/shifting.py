@@ -26,9 +26,10 @@ MODELS = (
                 _LIMIT),
         derives=(
             Derived("shift_coeff", "real", "A h of D = A h |v| dt", ("shift_a", "smoothing_length"),
-                    lambda e: e["shift_a"] * e["h"]),
+                    lambda e: e["shift_a"] * e["h"], cpp="shift_a * h"),
             Derived("shift_limit", "real", "the largest shift per step, shift_max h",
-                    ("shift_max", "smoothing_length"), lambda e: e["shift_max"] * e["h"]),
+                    ("shift_max", "smoothing_length"), lambda e: e["shift_max"] * e["h"],
+                    cpp="shift_max * h"),
             Derived("shift_div_surface", "real",
                     "div r below which a particle is at the free surface: 1.5 in 2D, 2.75 in 3D "
                     "(the thresholds DualSPHysics documents for its shifting)", (),
@@ -57,7 +58,8 @@ MODELS = (
                 _LIMIT),
         derives=(
             Derived("shift_limit", "real", "the largest shift per step, shift_max h",
-                    ("shift_max", "smoothing_length"), lambda e: e["shift_max"] * e["h"]),
+                    ("shift_max", "smoothing_length"), lambda e: e["shift_max"] * e["h"],
+                    cpp="shift_max * h"),
         ),
         fields=(Field("shift_grad_c", "dim"), Field("shift_lambda", "1"), Field("shift_normal", "dim")),
         pair_reads=("W",),

@@ -3,6 +3,10 @@ from __future__ import annotations
 
 from .registry import Derived, Field, Model, Param, Piece
 
+# The wall model is one object the wall rows of every sweep, the start balance and the integrator
+# use by name: it is built when the solver is compiled.
+_WALL_FIXED = "the wall model is built into the sweeps when the solver is compiled"
+
 MODELS = (
     Model(
         family="wall", name="dbc",
@@ -64,10 +68,12 @@ MODELS = (
         params=(
             Param("lj_d", "", 0.01, "positive",
                   "strength D in units of c0^2 (0.01: the square of the fastest flow c0 is built "
-                  "for, c0/10, as Monaghan takes D of the order of the largest speed squared)"),
-            Param("lj_p1", "", 12.0, "count", "repulsive exponent p1 (Monaghan: 12)"),
+                  "for, c0/10, as Monaghan takes D of the order of the largest speed squared)",
+                  fixed=_WALL_FIXED),
+            Param("lj_p1", "", 12.0, "count", "repulsive exponent p1 (Monaghan: 12)",
+                  fixed=_WALL_FIXED),
             Param("lj_p2", "", 4.0, "count", "attractive exponent p2, below p1 (Monaghan: 4; the "
-                  "seed's page writes 6)"),
+                  "seed's page writes 6)", fixed=_WALL_FIXED),
         ),
         derives=(Derived("lj_D", "real", "D = lj_d c0^2", ("sound_speed",),
                          lambda e: e["lj_d"] * e["c0"] ** 2),),
