@@ -6,11 +6,12 @@ finds user errors raises `UserError` (through its `DiagnosticSink`) and the late
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Tuple
+from pathlib import Path
+from typing import Callable, Dict, Tuple
 
 from . import ir
 from .backend import codegen
-from .frontend import check, parser
+from .frontend import check, parser, source
 from .ir import lower, passes, quantities
 from .diagnostics import DEFAULT_MAX_ERRORS, Diagnostic, DiagnosticSink
 from .limits import Limits
@@ -63,3 +64,14 @@ def compile_to_cpp(text: str, file: str, *, limits: Limits = Limits(),
     compiled = compile_program(text, file, limits=limits, max_errors=max_errors)
     return codegen.render(compiled.program, cell_index), compiled   # [Program] -> [C++ text]
 
+
+
+def runtime_parameters(path) -> Dict[str, float]:
+    """The run-time parameters of a scene file (its `\\runtime{name}` commands) and their
+    defaults (the scene's \\parameter value, or the model's default), in the order the scene
+    marks them: what the solver's `--set name=VALUE` takes. {} for a scene without any.
+    Raises UserError, with the diagnostics, for a scene that does not compile."""
+    name = str(path)
+    compiled = compile_program(source.decode(Path(path).read_bytes(), name), name)
+    values = {c.name: c.value for c in compiled.program.constants}
+    return {n: values[n] for n in compiled.program.runtime_names}

@@ -112,7 +112,8 @@ def fold_constants(program: ir.Program) -> ir.Program:
             # g at run time (\runtime{g}): the vector is computed from it as lower.py does here.
             constants.append(ir.Constant("g", -p.gravity[vertical], "real", o("gravity"), runtime="g"))
             constants.append(ir.Constant(
-                "gravity", p.gravity, "vector", o("gravity"),
+                "gravity", p.gravity, "vector",
+                derived(f"gravity, -g along {'yz'[d - 2]}, from the run-time g", "gravity"),
                 runtime="{" + ", ".join("-g" if k == vertical else "real(0)" for k in range(d)) + "}"))
         else:
             constants.append(ir.Constant("gravity", p.gravity, "vector", o("gravity")))
@@ -127,7 +128,8 @@ def fold_constants(program: ir.Program) -> ir.Program:
                                    + " + real(0)" for k in range(d)) + "}"
         constants.append(ir.Constant("wall_acceleration",
                                      tuple(g + b + 0.0 for g, b in zip(p.gravity, body)), "vector",
-                                     derived("gravity + body force, for the wall pressure", "gravity",
+                                     derived("gravity + body force, for the wall pressure"
+                                             + (", from the run-time g" if expr else ""), "gravity",
                                              "body_force"), runtime=expr))
     if p.has_body_force:
         constants.append(ir.Constant("body_force", p.body_force, "vector", o("body_force")))
@@ -159,9 +161,12 @@ def fold_constants(program: ir.Program) -> ir.Program:
                     raise ValueError(f"{dc.name} comes from a run-time parameter but has no C++ "
                                      "form (Derived.cpp); check.py should have refused it")
                 expr = dc.cpp
+            text = _with_values(dc.text, model, m)
+            if expr:
+                text = f"{dc.text}, from the run-time " + ", ".join(
+                    i for i in dc.inputs if i in runtime)
             constants.append(ir.Constant(dc.name, int(value) if dc.kind == "int" else value, dc.kind,
-                                         derived(_with_values(dc.text, model, m), *dc.inputs),
-                                         runtime=expr))
+                                         derived(text, *dc.inputs), runtime=expr))
             names.add(dc.name)
     return program.replace(constants=tuple(constants))
 

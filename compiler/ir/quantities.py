@@ -244,7 +244,9 @@ def _numbers(program: ir.Program, real: Real) -> List[_Problem]:
                                     c.origin.inputs))
             continue
         for x in (c.value if isinstance(c.value, tuple) else (c.value,)):
-            why = _range_problem(what, float(x), real, c.name in _MAY_BE_ZERO)
+            # A run-time value (\runtime) and what is computed from it may be 0 by default: a
+            # coefficient whose term --set switches on.
+            why = _range_problem(what, float(x), real, c.name in _MAY_BE_ZERO or bool(c.runtime))
             if why:
                 out.append(_Problem(why, c.origin.inputs, helps=_precision_help(x, real)))
                 break

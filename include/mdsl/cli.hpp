@@ -17,6 +17,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mdsl/io/csv.hpp"
@@ -42,6 +43,10 @@ struct SolverInfo {
     int dim;
     double t_end, every;
     std::string out_dir;
+    // Run-time parameters (\runtime, include/mdsl/run_parameters.hpp): their section of --help,
+    // and the values of the run (name, value) once read; both empty for a solver with none.
+    std::string run_parameters_help;
+    std::vector<std::pair<std::string, double>> parameters;
 };
 
 class UsageError : public std::runtime_error {
@@ -206,6 +211,7 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  --max-steps N      stop after N time steps even before the end time (for benchmarks: the\n"
          "                     stats' t_end is then the time reached) (default: no limit)\n";
     h += "  -h, --help         show this help and exit\n\n";
+    h += info.run_parameters_help;
     h += "Outputs:\n";
     h += "  DIR/" + info.scene_name + "_NNNNN.h5  one HDF5 file per snapshot (00000 = the start): groups /fluid and\n";
     h += "      /walls, each with its particles in id order: position, velocity (n x 3, z = 0 in 2D),\n";
@@ -270,6 +276,9 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
         const detail::OptionSpec* spec = nullptr;
         for (const auto& s : specs)
             if (name == s.name) spec = &s;
+        if (!spec && name == "--set")  // a solver with run-time parameters takes --set out before
+            throw UsageError("--set: this solver has no run-time parameters (its scene marks none with "
+                             "\\runtime{name}; every number is compiled in)");
         if (!spec) {
             std::string best;
             std::size_t best_d = std::string::npos;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <new>
@@ -315,7 +316,10 @@ private:
 class Outputs {
 public:
     Outputs(const SolverInfo& info, const RunOptions& options) {
-        if (!options.out_dir.empty()) snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
+        if (!options.out_dir.empty()) {
+            snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
+            snapshots_->set_attributes(info.parameters);  // the run-time parameters, on every snapshot
+        }
         if (!options.csv_path.empty()) {
             csv_ = std::make_unique<CsvWriter>(options.csv_path, info.dim, options.csv_fields);
             csv_path_ = options.csv_path;
@@ -392,6 +396,20 @@ public:
                          threads_source_.empty() ? "--threads" : threads_source_.c_str(),
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
+            if (!info_.parameters.empty()) {
+                std::string line = "  run-time parameters (--set):";
+                const char* sep = " ";
+                for (const auto& [name, value] : info_.parameters) {
+                    char number[32];
+                    for (int digits = 1; digits <= 17; ++digits) {  // the shortest text of the value
+                        std::snprintf(number, sizeof number, "%.*g", digits, value);
+                        if (std::strtod(number, nullptr) == value) break;
+                    }
+                    line += sep + name + " = " + number;
+                    sep = ", ";
+                }
+                std::fprintf(stderr, "%s\n", line.c_str());
+            }
             if (removed > 0)
                 std::fprintf(stderr, "  note: %zu particles lie outside the domain at the start and were removed\n",
                              removed);
@@ -671,6 +689,11 @@ private:
         j.add("scene", info_.scene_name);
         j.add("dim", static_cast<std::int64_t>(info_.dim));
         j.add("status", std::string(status));
+        if (!info_.parameters.empty()) {  // the run-time parameters (\runtime) as this run used them
+            JsonObject parameters;
+            for (const auto& [name, value] : info_.parameters) parameters.add(name, value);
+            j.add("parameters", parameters);
+        }
         j.add("n_fluid", static_cast<std::uint64_t>(n_fluid_));
         j.add("n_boundary", static_cast<std::uint64_t>(n_boundary_));
         j.add("n_removed", static_cast<std::uint64_t>(removed));

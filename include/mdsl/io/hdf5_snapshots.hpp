@@ -2,7 +2,8 @@
 // of two blocks, the fluid and the walls.
 //
 // HDF5, DIR/BASE_NNNNN.h5 (NNNNN = snapshot number, 0 at the start, 5 digits or more):
-//   attributes time (double, s), step (uint64), dim (int32) on the root group
+//   attributes time (double, s), step (uint64), dim (int32) on the root group, and one double
+//   per run-time parameter of the solver (\runtime), named after it, with the value of the run
 //   /fluid and /walls, one group per kind of particle (walls: every particle that is not fluid),
 //   each with its particles sorted by id:
 //     position, velocity   n x 3 double (z = 0 in 2D, so every reader sees 3D points)
@@ -144,6 +145,9 @@ public:
         H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
         remove_earlier_run();
     }
+
+    // More attributes of the root group of every snapshot (the run-time parameters: name, value).
+    void set_attributes(std::vector<std::pair<std::string, double>> attributes) { attributes_ = std::move(attributes); }
 
     // Writes DIR/BASE_NNNNN.h5 (NNNNN = number of snapshots written before) and its XDMF piece,
     // any group of pieces it completes, and the index; returns the .h5 path.
@@ -349,6 +353,8 @@ private:
         write_attribute(f, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, time, path);
         write_attribute(f, "step", H5T_STD_U64LE, H5T_NATIVE_UINT64, step, path);
         write_attribute(f, "dim", H5T_STD_I32LE, H5T_NATIVE_INT32, dim, path);
+        for (const auto& [name, value] : attributes_)
+            write_attribute(f, name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, value, path);
         for (const Block& b : blocks) write_block(f, s, b, path);
         if (!file.release()) fail("cannot close (flush) file", path);
     }
@@ -473,6 +479,7 @@ private:
     }
 
     std::string dir_, basename_, xdmf_path_;
+    std::vector<std::pair<std::string, double>> attributes_;  // more root attributes (set_attributes)
     std::size_t count_ = 0;
     std::uintmax_t xml_bytes_ = 0;
     // Rows of one slab: 3 doubles each at most, 384 KiB of conversion buffer.
