@@ -58,6 +58,30 @@ std::string run_parameter_names(const RunParameterSpec (&specs)[N]) {
     return out;
 }
 
+// Whether text is a number as a scene writes one (frontend/check.py's _NUMBER): ASCII digits, an
+// optional sign, point and exponent; no spaces, hex, inf or nan, which strtod would also take.
+inline bool plain_number(const std::string& text) {
+    std::size_t i = 0, n = text.size();
+    auto digits = [&] {
+        const std::size_t start = i;
+        while (i < n && text[i] >= '0' && text[i] <= '9') ++i;
+        return i - start;
+    };
+    if (i < n && (text[i] == '+' || text[i] == '-')) ++i;
+    std::size_t mantissa = digits();
+    if (i < n && text[i] == '.') {
+        ++i;
+        mantissa += digits();
+    }
+    if (mantissa == 0) return false;
+    if (i < n && (text[i] == 'e' || text[i] == 'E')) {
+        ++i;
+        if (i < n && (text[i] == '+' || text[i] == '-')) ++i;
+        if (digits() == 0) return false;
+    }
+    return i == n;
+}
+
 inline std::string shortest_number(double v) {
     char buf[32];
     for (int digits = 1; digits <= 17; ++digits) {
@@ -151,8 +175,7 @@ private:
         errno = 0;
         char* end = nullptr;
         const double v = std::strtod(text.c_str(), &end);
-        const bool number = !text.empty() && end == text.c_str() + text.size() && text.find_first_of("xXpP") ==
-                                                                                      std::string::npos;
+        const bool number = detail::plain_number(text) && end == text.c_str() + text.size();
         if (!number || !std::isfinite(v) || (errno == ERANGE && std::abs(v) > 1))
             throw UsageError(opt + " expects a finite number, got '" + text + "'");
         if (errno == ERANGE && v != 0)

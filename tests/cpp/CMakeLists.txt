@@ -11,6 +11,7 @@ set(MDSL_TEST_SOURCES
   test_hdf5_snapshots.cpp
   test_csv.cpp
   test_cli.cpp
+  test_run_parameters.cpp
   test_progress.cpp
   test_stats.cpp
   test_config.cpp

@@ -12,7 +12,7 @@
 
 namespace {
 
-const mdsl::SolverInfo info{"./dam_break", "dam_break", "examples/dam_break.mdsl", 2, 2.0, 0.02, "out/dam_break"};
+const mdsl::SolverInfo info{"./dam_break", "dam_break", "examples/dam_break.mdsl", 2, 2.0, 0.02, "out/dam_break", {}, {}};
 
 std::optional<mdsl::RunOptions> parse(std::vector<std::string> args, const mdsl::SolverInfo& si = info) {
     args.insert(args.begin(), si.program);
@@ -88,7 +88,7 @@ TEST_CASE("CLI refuses an absurd number of output times, saying the number, the 
     CHECK_THAT(usage_error({"--max-snapshots", "0"}), Catch::Contains("at least 1"));
     CHECK_THAT(usage_error({"--max-snapshots", "-5"}), Catch::Contains("at least 1"));
     // The scene's own values are checked too (a solver built from a scene with a tiny \output).
-    const mdsl::SolverInfo tiny{"./s", "s", "s.mdsl", 2, 1.0, 1e-300, "out"};
+    const mdsl::SolverInfo tiny{"./s", "s", "s.mdsl", 2, 1.0, 1e-300, "out", {}, {}};
     try {
         parse({}, tiny);
         FAIL("no error");

@@ -18,6 +18,10 @@ import pytest
 
 from mdsl import pipeline
 from mdsl.diagnostics import UserError
+from mdsl.frontend import check
+from mdsl.models import REGISTRY
+
+from conftest import REPO
 
 # A small dam break: 15 x 15 fluid particles in a closed tank; 0.06 s of it is ~40 steps, and
 # enough motion that the artificial viscosity, the density diffusion, gravity and the time step
@@ -273,3 +277,53 @@ def test_runtime_coefficient_zero_keeps_its_model():
     assert "artificial_viscosity{alpha};" in cpp
     cpp, _ = pipeline.compile_to_cpp(scene("s", {"alpha": "0", "g": "9.81"}), "s.mdsl")
     assert "artificial_viscosity" not in cpp
+
+
+# --- 3D ------------------------------------------------------------------------------------------
+
+SCENE_3D = (REPO / "tests" / "scenes" / "column_3d.mdsl").read_text() \
+    .replace("\\system{column_3d}", "\\system{NAME}") \
+    .replace("\\endtime{0.1}\n\\output{0.05}", "\\endtime{0.02}\n\\output{0.01}\n\\soundspeed{20}")
+
+
+def test_set_equals_compiled_in_3d(build_scene, tmp_path):
+    """3D (gravity along -z, the laminar viscosity's time-step limit beside cfl): g and cfl
+    through --set give the bits of the scene with them compiled in."""
+    values = {"g": "6", "cfl": "0.1"}
+    compiled = build_scene(SCENE_3D.replace("NAME", "rt3_compiled").replace("\\parameter{g}{9.81}", "")
+                           + "".join(f"\\parameter{{{k}}}{{{v}}}\n" for k, v in values.items()),
+                           "rt3_compiled")
+    runtime = build_scene(SCENE_3D.replace("NAME", "rt3_runtime") + "\\runtime{g}\n\\runtime{cfl}\n",
+                          "rt3_runtime")
+    want, _ = run(compiled, tmp_path, "compiled")
+    got, stats = run(runtime, tmp_path, "runtime", "--set", "g=6", "--set", "cfl=0.1")
+    assert_same_state(want, got)
+    assert stats["parameters"] == {"g": 6.0, "cfl": 0.1}
+    default, _ = run(runtime, tmp_path, "default")
+    assert not np.array_equal(default["00002"]["fluid/position"], got["00002"]["fluid/position"])
+
+
+# --- the registry's C++ forms --------------------------------------------------------------------
+
+def test_every_runtime_parameter_is_covered_above():
+    covered = {n for _, _, names, _ in WIDE for n in names}
+    assert covered == set(check.runtime_names())
+
+
+def test_derived_cpp_forms_compute_what_the_compiler_folds():
+    """Each Derived.cpp, read as Python (real(x) = float(x): a double build), gives the same bits
+    as the Derived.compute the compiler folds with, for every model; and every parameter that may
+    be run-time has a C++ form for each constant derived from it."""
+    runtime = set(check.runtime_names())
+    env = {"h": 0.026, "dx": 0.02, "rho0": 1000.0, "c0": 23.7, "dim": 2, "mu": 0.001, "g": 9.81}
+    for m in REGISTRY.models:
+        for p in m.params:
+            env.setdefault(p.name, p.default if p.default is not None else 1e-4)
+    env.update(delta=0.137, sps_smagorinsky=0.113, sps_blending=0.0071, shift_a=2.3, shift_max=0.17)
+    for m in REGISTRY.models:
+        for dc in m.derives:
+            if any(i in runtime for i in dc.inputs):
+                assert dc.cpp, f"{m.name}: {dc.name} comes from a run-time parameter but has no Derived.cpp"
+            if dc.cpp:
+                got = eval(dc.cpp, {"real": float}, dict(env))
+                assert got == dc.compute(env), (m.name, dc.name, got, dc.compute(env))
