@@ -309,6 +309,9 @@ def _models(program: ir.Program) -> Dict[str, object]:
             if piece.instance in instances:
                 continue    # a piece two models share (the continuity term)
             args = ", ".join(_model_arg(a, constants, fields, instances) for a in piece.args)
+            if piece.instance in run_pieces:   # a run-time count: to an int or real member alike
+                args = ", ".join(f"mdsl::RunCount{{{a}}}" if a in runtime_constants and constants[a].kind == "int"
+                                 else _model_arg(a, constants, fields, instances) for a in piece.args)
             instances.add(piece.instance)
             cpp_type = piece.cpp_type.format(**fmt)
             init = "{" + args + "}"

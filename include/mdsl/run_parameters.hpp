@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "mdsl/cli.hpp"
+#include "mdsl/config.hpp"
 
 namespace mdsl {
 
@@ -48,6 +49,16 @@ inline bool satisfies(RunRule rule, double v) {
     }
     return false;
 }
+
+// A whole-number run-time parameter (a count of steps) handed to a model's constructor: the model
+// holds it as an int or as a real; either list-initialises from this without a narrowing
+// conversion (the value, at most INT_MAX, is exact in both), as from the constexpr int a
+// compile-time count is.
+struct RunCount {
+    int value;
+    constexpr operator int() const { return value; }
+    constexpr operator real() const { return static_cast<real>(value); }
+};
 
 namespace detail {
 
