@@ -157,9 +157,13 @@ def _run_parameters(program: ir.Program) -> Dict[str, object]:
     for c in program.constants:
         if not c.runtime:
             continue
-        value = f"parameters.{c.name}" if c.runtime == c.name else c.runtime
-        members.append({"decl": f"{_cpp_type(c.kind)} {c.name} = {value};",
-                        "comment": _comment(c.origin)})
+        if c.runtime == c.name:    # the parameter itself
+            members.append({"decl": f"{_cpp_type(c.kind)} {c.name} = parameters.{c.name};",
+                            "comment": _comment_text(f"the run's value (--set {c.name}=VALUE); scene: "
+                                                     + _comment(c.origin))})
+        else:
+            members.append({"decl": f"{_cpp_type(c.kind)} {c.name} = {c.runtime};",
+                            "comment": _comment(c.origin)})
     return {"run_parameters": params, "run_constants": members, "run_arg": ", run",
             "run_param": ", const RunModels& run", "ev_run_arg": ", ev.run"}
 
