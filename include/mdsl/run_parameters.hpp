@@ -118,7 +118,8 @@ std::string run_parameters_help(const RunParameterSpec (&specs)[N]) {
                                               : "default " + detail::shortest_number(s.default_value) + ": " + origin) +
              ")\n";
     }
-    return h + "\n";
+    return h + "  The values of the run are printed in the banner, written to --stats (\"parameters\") and\n"
+               "  as attributes of every HDF5 snapshot (one double each, named after the parameter)\n\n";
 }
 
 // The command line without its --set arguments (for parse_run_options), and the settings, in
