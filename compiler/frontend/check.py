@@ -663,7 +663,7 @@ class _Checker:
         that must stay compile-time are refused here with why; whether the scene's models use
         the parameter is checked once the file is read (check_runtime)."""
         name = _whole(cmd.args[0])
-        sweep = ("to run several values, a sweep (docs/batch.md) builds one solver per value")
+        sweep = "to run several values, a sweep (docs/batch.md) builds one solver per value"
         if name.text in _GEOMETRY:
             self.error(f"{_GEOMETRY[name.text]} cannot be a run-time parameter: it changes the "
                        "geometry (where the particles are, how many, the neighbour grid), which "
