@@ -17,6 +17,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mdsl/io/csv.hpp"
@@ -47,6 +48,10 @@ struct SolverInfo {
     int dim;
     double t_end, every;
     std::string out_dir;
+    // Run-time parameters (\runtime, include/mdsl/run_parameters.hpp): their section of --help,
+    // and the values of the run (name, value) once read; both empty for a solver with none.
+    std::string run_parameters_help;
+    std::vector<std::pair<std::string, double>> parameters;
 };
 
 class UsageError : public std::runtime_error {
@@ -231,6 +236,7 @@ inline std::string help_text(const SolverInfo& info) {
     h += "  --compress LEVEL   chunk and compress (deflate, 1-9) the snapshots' and checkpoints' datasets;\n"
          "                     every HDF5 reader (h5py, ParaView) reads them as they are (default: 0, none)\n";
     h += "  -h, --help         show this help and exit\n\n";
+    h += info.run_parameters_help;
     h += "Signals:\n";
     h += "  SIGTERM, SIGINT    finish the step, write a checkpoint (--checkpoint), exit with status 5;\n"
          "                     a second SIGINT stops at once (the outputs written so far stay readable)\n";
@@ -301,6 +307,9 @@ inline std::optional<RunOptions> parse_run_options(int argc, char** argv, const 
         const detail::OptionSpec* spec = nullptr;
         for (const auto& s : specs)
             if (name == s.name) spec = &s;
+        if (!spec && name == "--set")  // a solver with run-time parameters takes --set out before
+            throw UsageError("--set: this solver has no run-time parameters (its scene marks none with "
+                             "\\runtime{name}; every number is compiled in)");
         if (!spec) {
             std::string best;
             std::size_t best_d = std::string::npos;

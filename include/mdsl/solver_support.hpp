@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <new>
@@ -94,6 +95,13 @@ UnhealthyParticle find_unhealthy(const Particles<Dim>& ps, real rho0) {
 }
 
 namespace detail {
+
+// The shortest text that reads back as the same double (0.1, not 0.10000000000000001).
+inline std::string shortest_text(double v) {
+    char buf[32];
+    const auto res = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, res.ptr);
+}
 
 // `every` as the decimal a user wrote: digits x 10^exponent, when its shortest form has at most
 // 15 significant digits (every decimal of 15 digits or fewer survives the trip through a double
@@ -354,6 +362,7 @@ public:
             else
                 snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir, info.scene_name);
             snapshots_->set_compression(options.compress);
+            snapshots_->set_attributes(info.parameters);  // the run-time parameters, on every snapshot
         }
         if (!options.csv_path.empty()) {
             if (from)
@@ -422,6 +431,34 @@ void checkpoint_options(Archive& a, const RunOptions& o) {
     }
 }
 
+// The run-time parameters (--set) of the run a checkpoint holds: a continued run goes on with
+// the same values, so other ones are refused with the values the run used.
+template <class Archive>
+void checkpoint_parameters(Archive& a, const std::vector<std::pair<std::string, double>>& parameters) {
+    std::vector<double> values;
+    std::string names;
+    for (const auto& [name, value] : parameters) {
+        names += (names.empty() ? "" : ",") + name;
+        values.push_back(value);
+    }
+    std::vector<double> theirs = values;
+    std::string their_names = names;
+    a.text("run.parameter_names", their_names);
+    a.values("run.parameter_values", theirs);
+    if constexpr (Archive::loading) {
+        std::string differs;
+        if (their_names != names || theirs.size() != values.size())
+            differs = "run-time parameters " + (their_names.empty() ? std::string("(none)") : their_names);
+        for (std::size_t k = 0; differs.empty() && k < values.size(); ++k)
+            if (!(theirs[k] == values[k]))  // bit for bit: the run must go on with the same numbers
+                differs = "--set " + parameters[k].first + "=" + detail::shortest_text(theirs[k]) + " (this run: " +
+                          detail::shortest_text(values[k]) + ")";
+        if (!differs.empty())
+            throw CheckpointError("cannot restart from '" + a.path() + "': the run it holds had " + differs +
+                                  "; a continued run goes on with the same values, so give the same --set");
+    }
+}
+
 // What the generated solver tells its run record about the scene.
 struct SceneFacts {
     real mass = 0;                         // of one particle
@@ -471,6 +508,20 @@ public:
                          threads_source_.empty() ? "--threads" : threads_source_.c_str(),
                          options_.out_dir.empty() ? "" : ", snapshots in ",
                          options_.out_dir.c_str());
+            if (!info_.parameters.empty()) {
+                std::string line = "  run-time parameters (--set):";
+                const char* sep = " ";
+                for (const auto& [name, value] : info_.parameters) {
+                    char number[32];
+                    for (int digits = 1; digits <= 17; ++digits) {  // the shortest text of the value
+                        std::snprintf(number, sizeof number, "%.*g", digits, value);
+                        if (std::strtod(number, nullptr) == value) break;
+                    }
+                    line += sep + name + " = " + number;
+                    sep = ", ";
+                }
+                std::fprintf(stderr, "%s\n", line.c_str());
+            }
             if (!restarted_from_.empty())
                 std::fprintf(stderr, "  continuing from %s: t = %g s, step %llu (restart %llu)\n",
                              restarted_from_.c_str(), restart_t_, static_cast<unsigned long long>(restart_step_),
@@ -826,6 +877,11 @@ private:
         j.add("scene", info_.scene_name);
         j.add("dim", static_cast<std::int64_t>(info_.dim));
         j.add("status", std::string(status));
+        if (!info_.parameters.empty()) {  // the run-time parameters (\runtime) as this run used them
+            JsonObject parameters;
+            for (const auto& [name, value] : info_.parameters) parameters.add(name, value);
+            j.add("parameters", parameters);
+        }
         j.add("n_fluid", static_cast<std::uint64_t>(n_fluid_));
         j.add("n_boundary", static_cast<std::uint64_t>(n_boundary_));
         j.add("n_removed", static_cast<std::uint64_t>(removed));
