@@ -481,7 +481,7 @@ int main(int argc, char** argv) {
     info.every = output_every;
     info.out_dir = "column_3d_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "d4b430ae0d4773482f265c58bf4e90ed244e1ecdf05a4531540defdf4c7e9fb5",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "3407346f4b37fae8117fa31c575058810549286c44b915e7c0a213aa0f510198",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
@@ -518,6 +518,7 @@ int main(int argc, char** argv) {
         mdsl::CheckpointClock checkpoints(options->checkpoint_every, options->checkpoint_wall);
         auto run_state = [&](auto& a) {
             mdsl::checkpoint_options(a, *options);
+            mdsl::checkpoint_parameters(a, info.parameters);  // the run-time ones (--set): the same again
             a.value("run.t", t);
             a.value("run.step", step);
             a.value("run.dt_start", dt_start);

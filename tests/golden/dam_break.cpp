@@ -464,7 +464,7 @@ int main(int argc, char** argv) {
     info.every = output_every;
     info.out_dir = "dam_break_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "b0ef2990bc47e470930c68fab3ae3b6e478fd3a295e60b20c109ab9cdc1acdbd",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "991500d398e389f787f3c3720f4c7f897b0168fdb6bcb6bec777bf832fdd9eed",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
@@ -501,6 +501,7 @@ int main(int argc, char** argv) {
         mdsl::CheckpointClock checkpoints(options->checkpoint_every, options->checkpoint_wall);
         auto run_state = [&](auto& a) {
             mdsl::checkpoint_options(a, *options);
+            mdsl::checkpoint_parameters(a, info.parameters);  // the run-time ones (--set): the same again
             a.value("run.t", t);
             a.value("run.step", step);
             a.value("run.dt_start", dt_start);

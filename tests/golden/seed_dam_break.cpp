@@ -461,7 +461,7 @@ int main(int argc, char** argv) {
     info.every = output_every;
     info.out_dir = "dam_break_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "a5027b7b476c2b0b600ad7ff6e235a2eb48eb1a7fc14375a7d82cf2a5185132a",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "e1a024a887945df28a4c8dab056cff502c9b22370f19b0ea2bf6f8922e74ab9c",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
@@ -498,6 +498,7 @@ int main(int argc, char** argv) {
         mdsl::CheckpointClock checkpoints(options->checkpoint_every, options->checkpoint_wall);
         auto run_state = [&](auto& a) {
             mdsl::checkpoint_options(a, *options);
+            mdsl::checkpoint_parameters(a, info.parameters);  // the run-time ones (--set): the same again
             a.value("run.t", t);
             a.value("run.step", step);
             a.value("run.dt_start", dt_start);

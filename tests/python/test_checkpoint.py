@@ -31,7 +31,8 @@ def _coarse(text: str, end: float) -> str:
 
 
 SCENES = {
-    "demo": lambda: _coarse((EXAMPLES / "dam_break.mdsl").read_text(), 0.1),
+    # alpha run-time (\runtime): its value is part of the state a restart must keep
+    "demo": lambda: _coarse((EXAMPLES / "dam_break.mdsl").read_text(), 0.1) + "\n\\runtime{alpha}\n",
     "gate": lambda: _coarse((EXAMPLES / "dam_break_gate.mdsl").read_text(), 0.1)
     + "\n\\model{integrator}{verlet}\n\\model{wall}{mdbc}\n\\model{shifting}{lind2012}\n",
 }
@@ -202,11 +203,14 @@ def test_restart_refuses_what_it_cannot_continue(solvers, reference, tmp_path):
     assert "--every 0.01 (this run: 0.02)" in every.stderr
     moved = demo.run(*OUTPUTS[:-1], "elsewhere", "--quiet", "--restart", checkpoint, cwd=tmp_path, expect=1)
     assert "--out 'snaps' (this run: 'elsewhere')" in moved.stderr
+    other_alpha = demo.run(*OUTPUTS, "--quiet", "--set", "alpha=0.02", "--restart", checkpoint, cwd=tmp_path,
+                           expect=1)
+    assert "--set alpha=0.01 (this run: 0.02)" in other_alpha.stderr
     snapshot = demo.run(*OUTPUTS, "--quiet", "--restart", "snaps/dam_break_00000.h5", cwd=tmp_path, expect=1)
     assert "not an mdsl checkpoint" in snapshot.stderr
     missing = demo.run(*OUTPUTS, "--quiet", "--restart", "nothing.h5", cwd=tmp_path, expect=1)
     assert "no such file" in missing.stderr
-    for result in (other, every, moved, snapshot, missing):
+    for result in (other, every, moved, other_alpha, snapshot, missing):
         assert "Traceback" not in result.stderr and result.stderr.count("error:") == 1
 
 
