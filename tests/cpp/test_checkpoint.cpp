@@ -48,6 +48,27 @@ mdsl::Particles<2> some_particles(std::size_t n) {
     return ps;
 }
 
+// Two particles of a 2D snapshot, with the ids and kinds given.
+struct TwoParticles {
+    std::vector<real> x = {1, 2}, y = {3, 4}, rho = {1000, 1001}, p = {0, 1}, vx = {0, 0}, vy = {0, 0};
+    std::vector<std::uint32_t> id;
+    std::vector<std::uint8_t> kind;
+    mdsl::SnapshotData data;
+
+    TwoParticles(std::vector<std::uint32_t> ids, std::vector<std::uint8_t> kinds)
+        : id(std::move(ids)), kind(std::move(kinds)) {
+        data.dim = 2;
+        data.n = 2;
+        data.pos = {x.data(), y.data(), nullptr};
+        data.vel = {vx.data(), vy.data(), nullptr};
+        data.density = rho.data();
+        data.pressure = p.data();
+        data.id = id.data();
+        data.kind = kind.data();
+    }
+    TwoParticles(const TwoParticles&) = delete;
+};
+
 }  // namespace
 
 TEST_CASE("a checkpoint reads back every item bit for bit", "[checkpoint]") {
@@ -160,18 +181,8 @@ TEST_CASE("a build continues only checkpoints of its own build", "[checkpoint]")
 TEST_CASE("a continued CSV file is cut back to the checkpoint and goes on", "[checkpoint]") {
     mdsl_test::TempDir dir("checkpoint_csv");
     const std::string path = dir.str("run.csv");
-    std::vector<real> x = {1, 2}, y = {3, 4}, rho = {1000, 1001}, p = {0, 1}, vx = {0, 0}, vy = {0, 0};
-    std::vector<std::uint32_t> id = {1, 0};
-    std::vector<std::uint8_t> kind = {0, 0};
-    mdsl::SnapshotData s;
-    s.dim = 2;
-    s.n = 2;
-    s.pos = {x.data(), y.data(), nullptr};
-    s.vel = {vx.data(), vy.data(), nullptr};
-    s.density = rho.data();
-    s.pressure = p.data();
-    s.id = id.data();
-    s.kind = kind.data();
+    TwoParticles two({1, 0}, {0, 0});
+    mdsl::SnapshotData& s = two.data;
     std::uint64_t at = 0;
     std::string whole;
     {
@@ -204,18 +215,8 @@ TEST_CASE("a continued CSV file is cut back to the checkpoint and goes on", "[ch
 
 TEST_CASE("continued snapshots replace those after the checkpoint and keep the index whole", "[checkpoint]") {
     mdsl_test::TempDir dir("checkpoint_snapshots");
-    std::vector<real> x = {1, 2}, y = {3, 4}, rho = {1000, 1001}, p = {0, 1}, vx = {0, 0}, vy = {0, 0};
-    std::vector<std::uint32_t> id = {0, 1};
-    std::vector<std::uint8_t> kind = {0, 1};
-    mdsl::SnapshotData s;
-    s.dim = 2;
-    s.n = 2;
-    s.pos = {x.data(), y.data(), nullptr};
-    s.vel = {vx.data(), vy.data(), nullptr};
-    s.density = rho.data();
-    s.pressure = p.data();
-    s.id = id.data();
-    s.kind = kind.data();
+    TwoParticles two({0, 1}, {0, 1});
+    mdsl::SnapshotData& s = two.data;
     const std::string base = "run";
     auto file = [&](const std::string& leaf) { return dir.str(leaf); };
     std::string index_at_11;
