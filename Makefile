@@ -6,7 +6,7 @@ VENV        := .venv
 PY          := $(VENV)/bin/python
 BUILD       := build
 DEMO        := demo
-APT_PACKAGES := g++ make cmake pkg-config libhdf5-dev libeigen3-dev catch2 python3 python3-venv
+APT_PACKAGES := g++ make cmake pkg-config libhdf5-dev libeigen3-dev catch2 python3 python3-venv python3-dev
 # ParaView for the test with the real client (tests/python/test_paraview.py; skipped where these
 # are missing): pvpython, and an X server for it to render into. --no-install-recommends leaves
 # out two things they need: xvfb-run calls xauth, and pvpython starts Open MPI, whose singleton
