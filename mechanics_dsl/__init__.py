@@ -10,3 +10,6 @@ The names are those of the page (`../shared/seed/`); the work is mdsl's: the sce
 `mdsl` (parser, checks, IR, the generated C++), and the solver runs in this process as a pybind11
 module built from the generated code (docs/python.md).
 """
+from ._compiler import MechanicsDSLError, PhysicsCompiler
+
+__all__ = ["PhysicsCompiler", "MechanicsDSLError"]
