@@ -178,7 +178,24 @@ def _constant_decl(c: ir.Constant) -> str:
     return f"constexpr real {c.name} = {cpp_number(c.value)};"
 
 
+def _points_table(src: ir.ParticleSource) -> str:
+    """Explicit positions (the `points` source of mechanics_dsl.codegen.CppGenerator): a table of
+    doubles, exact to the last bit, appended in order."""
+    (key, pts), = src.args
+    rows = ",\n".join("        {" + ", ".join(cpp_number(float(x)) for x in p) + "}" for p in pts)
+    return ("{\n"
+            f"        static constexpr double table[{len(pts)}][dim] = {{\n{rows}}};\n"
+            "        for (const auto& row : table) {\n"
+            "            Vec p;\n"
+            "            for (int d = 0; d < dim; ++d) p[d] = real(row[d]);\n"
+            "            points.push_back(p);\n"
+            "        }\n"
+            "    }")
+
+
 def _source_call(src: ir.ParticleSource, dim: int) -> str:
+    if src.generator == "points":
+        return _points_table(src)
     args = []
     for key, value in src.args:
         if key == "periodic":      # wall_flat_box_periodic's axes

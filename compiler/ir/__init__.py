@@ -54,7 +54,11 @@ class ParticleSource:
 
     `generator` names the function (`fill_box`, `fill_ball`, `wall_segment`, `wall_flat_box`,
     `wall_solid_box`, `wall_solid_ball`); `args` are its geometric arguments in the order the
-    function takes them (spacing and layer count are added by the code generator)."""
+    function takes them (spacing and layer count are added by the code generator).
+
+    `points` is not a lattice but explicit positions, `args = (("points", ((x, y[, z]), ...)),)`,
+    which the code generator emits as a table and a loop. No scene can make one (lowering never
+    does): only the Python API's `mechanics_dsl.codegen.CppGenerator` builds such a program."""
     region: str
     role: str                                   # "fluid" | "wall"
     generator: str

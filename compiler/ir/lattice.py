@@ -187,6 +187,8 @@ def count(source: ParticleSource, dx: float, layers: float) -> float:
         return wall_solid_box(args["lo"], args["hi"], dx, layers)
     if g == "wall_solid_ball":
         return wall_solid_ball(args["center"], args["radius"], dx, layers)
+    if g == "points":                          # explicit positions (CppGenerator), one each
+        return float(len(args["points"]))
     raise ValueError(f"no particle count for generator {g!r}")
 
 
@@ -209,6 +211,10 @@ def extent(source: ParticleSource, dx: float, layers: float) -> Tuple[Vector, Ve
         grow = [0.0 if n != 0 or p else reach for n, p in zip(away, periodic)]
         corners += [tuple(x - g_ for x, g_ in zip(lo, grow)),
                     tuple(x + g_ for x, g_ in zip(hi, grow))]
+    elif g == "points":
+        pts = args["points"]
+        corners = [tuple(min(p[d] for p in pts) for d in range(len(pts[0]))),
+                   tuple(max(p[d] for p in pts) for d in range(len(pts[0])))]
     elif g in ("wall_solid_ball", "fill_ball"):
         c, r = args["center"], args["radius"]
         corners = [tuple(x - r for x in c), tuple(x + r for x in c)]
