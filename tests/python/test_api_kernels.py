@@ -206,3 +206,160 @@ def test_shapes_and_bad_input():
         SPHKernels.spiky_gradient(np.zeros((4, 2)), 0.02, dim=3, vectors=True)
     with pytest.raises(ValueError, match="did you mean 'cubic_spline'"):
         SPHKernels.get("cubic_splin")
+
+
+# --- RegionDef and ParticleGenerator against include/mdsl/geometry.hpp -----------------------
+
+from mechanics_dsl import compiler_pkg  # noqa: E402
+from mechanics_dsl.compiler_pkg import ParticleGenerator  # noqa: E402
+from mechanics_dsl.parser import RegionDef  # noqa: E402
+
+#: (case, generator, args, dx, layers): each lattice function of geometry.hpp, 2D and 3D, with
+#: spacings that do not divide the extents.
+LATTICES = [
+    ("box2", "fill_box", {"lo": (0.0, 0.0), "hi": (0.3, 0.2)}, 0.02, 0),
+    ("box2_odd", "fill_box", {"lo": (0.013, -0.1), "hi": (0.41, 0.177)}, 0.0137, 0),
+    ("box3", "fill_box", {"lo": (0.0, -0.02, 0.01), "hi": (0.1, 0.07, 0.05)}, 0.0093, 0),
+    ("ball2", "fill_ball", {"center": (0.1, -0.3), "radius": 0.077}, 0.01, 0),
+    ("ball3", "fill_ball", {"center": (0.1, 0.2, 0.3), "radius": 0.05}, 0.011, 0),
+    ("segment", "wall_segment", {"a": (0.0, 0.01), "b": (0.6, 0.1), "away": (0.1, -1.0)}, 0.02, 3),
+    ("flat2", "wall_flat_box", {"lo": (0.0, -0.01), "hi": (0.5, -0.01), "away": (0.0, -1.0)}, 0.02, 3),
+    ("flat3", "wall_flat_box", {"lo": (0.0, 0.0, -0.01), "hi": (0.2, 0.13, -0.01),
+                                "away": (0.0, 0.0, -1.0)}, 0.017, 2),
+    ("flat3_periodic", "wall_flat_box_periodic",
+     {"lo": (0.0, 0.0, -0.01), "hi": (0.2, 0.13, -0.01), "away": (0.0, 0.0, -1.0),
+      "periodic": (True, False, False)}, 0.02, 2),
+    ("solid2", "wall_solid_box", {"lo": (0.33, 0.02), "hi": (0.4, 0.13)}, 0.0123, 2),
+    ("solid3", "wall_solid_box", {"lo": (0.0, 0.0, 0.0), "hi": (0.1, 0.06, 0.09)}, 0.01, 2),
+    ("shell2", "wall_solid_ball", {"center": (0.5, 0.3), "radius": 0.05}, 0.01, 3),
+    ("shell3", "wall_solid_ball", {"center": (0.0, 0.01, 0.0), "radius": 0.04}, 0.0097, 2),
+]
+
+
+def _cpp_vec(v):
+    return f"mdsl::Vec<{len(v)}>({', '.join(repr(float(x)) for x in v)})"
+
+
+def _cpp_call(generator, args, dx, layers):
+    dim = len(next(iter(args.values())))
+    parts = []
+    for key, value in args.items():
+        if key == "periodic":
+            parts.append(f"std::array<bool, {dim}>{{{', '.join('true' if p else 'false' for p in value)}}}")
+        else:
+            parts.append(_cpp_vec(value) if isinstance(value, tuple) else repr(float(value)))
+    parts.append(repr(dx))
+    if generator.startswith("wall"):
+        parts.append(str(layers))
+    template = "" if generator == "wall_segment" else f"<{dim}>"
+    return dim, f"mdsl::{generator}{template}({', '.join(parts)}, pts)"
+
+
+@pytest.fixture(scope="module")
+def cpp_lattices(tmp_path_factory):
+    """{case: (n, dim) array} of the points geometry.hpp's functions make."""
+    cxx = shutil.which("g++")
+    if cxx is None:
+        pytest.skip("g++ is not installed")
+    from mdsl.backend import build
+    import os
+    eigen = build._find_eigen(os.environ)
+    body = []
+    for case, generator, args, dx, layers in LATTICES:
+        dim, call = _cpp_call(generator, args, dx, layers)
+        body.append(f'    {{ mdsl::Points<{dim}> pts; {call}; dump("{case}", pts); }}')
+    # The merge of overlapping walls: the rows of two flat walls meeting at a corner.
+    body.append('    { mdsl::Points<2> pts; '
+                + _cpp_call("wall_flat_box", LATTICES[6][2], 0.02, 3)[1] + "; "
+                + _cpp_call("wall_flat_box", {"lo": (-0.01, -0.01), "hi": (-0.01, 0.3),
+                                              "away": (-1.0, 0.0)}, 0.02, 3)[1] + "; "
+                + 'mdsl::remove_near_duplicates<2>(pts, 0.01); dump("merged", pts); }')
+    src = ("#include <cstdio>\n#include \"mdsl/geometry.hpp\"\n"
+           "template <int D> void dump(const char* c, const mdsl::Points<D>& pts) {\n"
+           "    for (const auto& p : pts) { std::printf(\"%s\", c);\n"
+           "        for (int d = 0; d < D; ++d) std::printf(\" %.17g\", double(p[d]));\n"
+           "        std::printf(\"\\n\"); } }\n"
+           "int main() {\n" + "\n".join(body) + "\n}\n")
+    tmp = tmp_path_factory.mktemp("lattices_cpp")
+    (tmp / "l.cpp").write_text(src)
+    subprocess.run([cxx, "-std=c++17", "-O0", "-I", str(REPO / "include"), *eigen, str(tmp / "l.cpp"),
+                    "-o", str(tmp / "l")], check=True, capture_output=True, text=True)
+    out = subprocess.run([str(tmp / "l")], check=True, capture_output=True, text=True).stdout
+    table = {}
+    for line in out.splitlines():
+        case, *nums = line.split()
+        table.setdefault(case, []).append([float(x) for x in nums])
+    return {k: np.array(v) for k, v in table.items()}
+
+
+@pytest.mark.parametrize("case,generator,args,dx,layers", LATTICES, ids=[c[0] for c in LATTICES])
+def test_lattices_are_geometry_hpp_bit_for_bit(cpp_lattices, case, generator, args, dx, layers):
+    mine = compiler_pkg.evaluate(generator, args, dx, layers)
+    theirs = cpp_lattices[case]
+    assert mine.shape == theirs.shape and len(mine) > 0
+    np.testing.assert_array_equal(mine, theirs)
+
+
+def test_merged_walls_are_geometry_hpp(cpp_lattices):
+    pts = np.concatenate([compiler_pkg.evaluate("wall_flat_box", LATTICES[6][2], 0.02, 3),
+                          compiler_pkg.evaluate("wall_flat_box", {"lo": (-0.01, -0.01), "hi": (-0.01, 0.3),
+                                                                  "away": (-1.0, 0.0)}, 0.02, 3)])
+    merged = compiler_pkg.remove_near_duplicates(pts, 0.01)
+    assert len(merged) < len(pts)           # the corner overlaps, so something was merged
+    np.testing.assert_array_equal(merged, cpp_lattices["merged"])
+
+
+def test_seed_particle_generator_example():
+    region = RegionDef('rectangle', {'x': (0, 1), 'y': (0, 0.5)})
+    particles = ParticleGenerator.generate(region, spacing=0.02)
+    assert f"Generated {len(particles)} particles" == "Generated 1250 particles"
+    assert particles.shape == (1250, 2)
+    np.testing.assert_allclose(particles[0], (0.01, 0.01))
+    np.testing.assert_allclose(particles[-1], (0.99, 0.49))
+    assert np.all(np.diff(particles[:50, 0]) > 0)          # x fastest, the solver's id order
+
+
+def test_particle_counts_agree_with_the_compilers_lattice_counts():
+    from mdsl.ir import lattice
+    ball = RegionDef("sphere", {"center": (0, 0, 0.5), "radius": 0.1})
+    n = len(ParticleGenerator.generate(ball, 0.013))
+    assert n == lattice.fill_ball((0, 0, 0.5), 0.1, 0.013)
+    shell = ParticleGenerator.generate_boundary(ball, 0.013, layers=2)
+    assert len(shell) == lattice.wall_solid_ball((0, 0, 0.5), 0.1, 0.013, 2)
+    assert np.all(np.linalg.norm(shell - (0, 0, 0.5), axis=1) < 0.1)
+
+
+def test_region_errors():
+    with pytest.raises(ValueError, match="did you mean 'rectangle'"):
+        RegionDef("rectangel", {"x": (0, 1), "y": (0, 1)})
+    with pytest.raises(ValueError, match="needs a constraint on 'y'"):
+        RegionDef("rectangle", {"x": (0, 1)})
+    with pytest.raises(ValueError, match="a > b"):
+        RegionDef("box", {"x": (1, 0), "y": (0, 1)})
+    with pytest.raises(ValueError, match="a line has no z"):
+        RegionDef("line", {"x": (0, 1), "y": (0, 0), "z": (0, 0)})
+    with pytest.raises(ValueError, match="ends coincide"):
+        RegionDef("line", {"x": (1, 1), "y": (0, 0)})
+    with pytest.raises(ValueError, match="radius must be > 0"):
+        RegionDef("circle", {"center": (0, 0), "radius": 0})
+    with pytest.raises(ValueError, match="'center' and 'radius', not axis constraints"):
+        RegionDef("circle", {"x": (0, 1)})
+    with pytest.raises(ValueError, match="needs 2 numbers"):
+        RegionDef("rectangle", {"x": (0, 1, 2), "y": (0, 1)})
+    with pytest.raises(ValueError, match="finite"):
+        RegionDef("rectangle", {"x": (0, float("inf")), "y": (0, 1)})
+    with pytest.raises(ValueError, match="cannot hold fluid"):
+        ParticleGenerator.generate(RegionDef("line", {"x": (0, 1), "y": (0, 0)}), 0.1)
+    with pytest.raises(ValueError, match="no particle fits"):
+        ParticleGenerator.generate(RegionDef("rectangle", {"x": (0, 1), "y": (0, 0.01)}), 0.1)
+    with pytest.raises(ValueError, match="spacing must be positive"):
+        ParticleGenerator.generate(RegionDef("rectangle", {"x": (0, 1), "y": (0, 1)}), 0)
+    with pytest.raises(ValueError, match="pass fluid="):
+        ParticleGenerator.generate_boundary(RegionDef("line", {"x": (0, 1), "y": (0, 0)}), 0.1)
+    # A wall through the fluid: the compiler's own diagnostic.
+    with pytest.raises(ValueError, match="wall1|interior"):
+        ParticleGenerator.generate_walls(
+            [RegionDef("line", {"x": (0, 1), "y": (0, 0)}), RegionDef("line", {"x": (0, 1), "y": (0.5, 0.5)})],
+            0.05, fluid=RegionDef("rectangle", {"x": (0, 1), "y": (0, 1)}))
+    box = RegionDef("rectangle", {"x": (0, 1), "y": (0, 0.5)})
+    assert box.to_mdsl("tank") == "\\region{tank}{rectangle}\n\\constraint{x}{0.0, 1.0}\n\\constraint{y}{0.0, 0.5}\n"
