@@ -111,13 +111,9 @@ class CppGenerator:
     (0.6x, docs/performance.md), and the build's -O3 -march=native already lets the compiler
     vectorise what it can. The flag is accepted so that the seed page's call runs."""
 
-    def __init__(self, enable_openmp: bool = True, enable_simd: bool = True, *,
-                 precision: str = "double"):
-        if precision not in ("double", "float"):
-            raise ValueError(f"precision must be 'double' or 'float', got {precision!r}")
+    def __init__(self, enable_openmp: bool = True, enable_simd: bool = True):
         self.enable_openmp = bool(enable_openmp)
         self.enable_simd = bool(enable_simd)
-        self.precision = precision
 
     # -- the scene and the program ---------------------------------------------------------------
     def _parameters(self, parameters: Optional[Mapping[str, object]]) -> Dict[str, object]:
@@ -222,7 +218,7 @@ class CppGenerator:
 
         text, fluid, walls = self._scene(*self._inputs(particles, boundaries, parameters))
         file = "<CppGenerator scene>"
-        limits = Limits(precision=self.precision)
+        limits = Limits()
         try:
             compiled = compile_program(text, file, limits=limits)
             for w in compiled.warnings:
@@ -269,8 +265,7 @@ class CppGenerator:
 
     def _toolchain(self):
         from mdsl.backend import build
-        extra = ("-DMDSL_REAL=float",) if self.precision == "float" else ()
-        return build.find_toolchain(openmp=self.enable_openmp, extra_flags=extra)
+        return build.find_toolchain(openmp=self.enable_openmp)
 
     def _build_command(self) -> str:
         import shlex
