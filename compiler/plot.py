@@ -71,10 +71,12 @@ def pick(files: List[Path], time: Optional[float]) -> Tuple[Path, dict]:
     return best, read_snapshot(best)
 
 
-def draw(data: dict, png: Path, color: str, title: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def figure(data: dict, color: str, title: str):
+    """The picture of one snapshot (`read_snapshot`'s dict) as a matplotlib Figure on the Agg
+    canvas (no display and no pyplot state): the fluid coloured by `color` ('speed' or
+    'pressure'), the walls grey. mechanics_dsl.plots draws its final-state plot with it."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
     import numpy as np
 
     pos, kind = data["position"], data["kind"]
@@ -84,7 +86,9 @@ def draw(data: dict, png: Path, color: str, title: str) -> None:
     else:
         values, label = data["pressure"], "pressure [Pa]"
     ax_v = 1 if data["dim"] == 2 else 2      # the vertical axis: y in 2D, z in 3D
-    fig, ax = plt.subplots(figsize=(8, 5), dpi=120)
+    fig = Figure(figsize=(8, 5), dpi=120)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
     ax.scatter(pos[wall, 0], pos[wall, ax_v], s=1.0, c="0.45", marker="s", linewidths=0)
     sc = ax.scatter(pos[fluid, 0], pos[fluid, ax_v], s=1.5, c=values[fluid], cmap="viridis",
                     linewidths=0)
@@ -94,8 +98,11 @@ def draw(data: dict, png: Path, color: str, title: str) -> None:
     ax.set_ylabel("y [m]" if data["dim"] == 2 else "z [m]")
     ax.set_title(f"{title}, t = {data['time']:.3f} s ({int(fluid.sum())} fluid particles)")
     fig.tight_layout()
-    fig.savefig(png)
-    plt.close(fig)
+    return fig
+
+
+def draw(data: dict, png: Path, color: str, title: str) -> None:
+    figure(data, color, title).savefig(png)
 
 
 def main(argv: Optional[List[str]] = None) -> int:
