@@ -85,6 +85,10 @@ class MechanicsVisualizer:
         if color is not None:
             fluid_values = [plots.quantity(run.fluid(i), color, run.dim) for i in range(len(run.frames))]
             lo, hi = clim if clim is not None else _robust_range(fluid_values)
+        try:
+            dx = plots.lattice_spacing(run.frames[0], run.dim)
+        except ValueError:
+            dx = None
         # Fixed limits over every frame, fluid and walls.
         lims = []
         for a in axes:
@@ -92,14 +96,24 @@ class MechanicsVisualizer:
             lo_a, hi_a = (float(vals.min()), float(vals.max())) if vals.size else (0.0, 1.0)
             pad = 0.03 * max(hi_a - lo_a, 1e-9)
             lims.append((lo_a - pad, hi_a + pad))
-        try:
-            dx = plots.lattice_spacing(run.frames[0], run.dim)
-        except ValueError:
-            dx = None
+
+        # A 3D run projected onto a plane: the walls one looks through (their depth outside the
+        # depth range the fluid ever has, widened by half a spacing) would hide the fluid; they are
+        # left off, and the walls' cut through the fluid's depth range stays.
+        depth = next((a for a in "xyz" if a not in axes), None) if run.dim == 3 else None
+        depth_range = None
+        if depth is not None:
+            d = np.concatenate([np.asarray(f[depth], dtype=float)[np.asarray(f["kind"]) == 0] for f in run.frames])
+            if d.size:
+                tol = 0.5 * dx if dx is not None else 0.0
+                depth_range = (float(d.min()) - tol, float(d.max()) + tol)
 
         def coords(i: int, kind_is_fluid: bool):
             frame = run.frames[i]
             keep = (np.asarray(frame["kind"]) == 0) == kind_is_fluid
+            if not kind_is_fluid and depth_range is not None:
+                d = np.asarray(frame[depth], dtype=float)
+                keep &= (d >= depth_range[0]) & (d <= depth_range[1])
             return [np.asarray(frame[a], dtype=float)[keep] for a in axes]
 
         wall_sc = None

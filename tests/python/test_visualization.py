@@ -327,3 +327,15 @@ def test_a_solver_run_animates_and_plots_from_csv_and_hdf5(build_scene, tmp_path
     for anim in (viz.animate_fluid_from_csv(tmp_path / "run.csv", color="p"),
                  viz.animate_fluid_from_hdf5(tmp_path / "out" / "viz_dam.xdmf")):
         assert gif_frames(viz.save_animation_to_file(anim, tmp_path / "a.gif", fps=10)) == 6
+
+
+def test_3d_side_view_leaves_off_the_walls_in_front_of_the_fluid():
+    # Fluid at y = 0.05 .. 0.15 (spacing 0.1 in x and y); a floor particle under it at y = 0.1 stays,
+    # a side-wall particle at y = -0.05 (outside 0.05 - dx/2 .. 0.15 + dx/2) would cover it: left off.
+    f = frame([0, 0, 0, 0, 1, 1], x=[0.05, 0.15, 0.05, 0.15, 0.1, 0.1], y=[0.05, 0.05, 0.15, 0.15, 0.1, -0.05],
+              z=[0.05] * 4 + [-0.05, 0.05], vx=[0] * 6, vy=[0] * 6, vz=[0] * 6, rho=[1000] * 6, p=[0] * 6)
+    anim = MechanicsVisualizer().animate_fluid(solution([(0.0, f)], dim=3), color="rho")
+    walls = anim._fig.axes[0].collections[0]
+    np.testing.assert_allclose(walls.get_offsets(), [[0.1, -0.05]])    # (x, z) of the floor particle
+    top = MechanicsVisualizer().animate_fluid(solution([(0.0, f)], dim=3), color="rho", view="xy")
+    assert len(top._fig.axes[0].collections[0].get_offsets()) == 1      # the one at z = 0.05
