@@ -29,6 +29,9 @@ from pathlib import Path
 from typing import Optional, Sequence, Tuple
 
 import numpy as np
+from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from PIL import Image
 
 from . import plots
 from .plots import Run, load_run
@@ -38,9 +41,25 @@ class FFmpegMissingWarning(UserWarning):
     """save_animation_to_file wrote a GIF because ffmpeg is not installed."""
 
 
+class _CanvasPillowWriter(PillowWriter):
+    """Pillow's GIF writer taking each frame from the canvas as FuncAnimation has just drawn it,
+    instead of drawing the figure once more through savefig (a third of the time). Only for
+    MechanicsVisualizer's animations: their own Agg canvas, drawn at once by draw_idle."""
+
+    def grab_frame(self, **savefig_kwargs):
+        self._frames.append(Image.fromarray(np.array(self.fig.canvas.buffer_rgba())))
+
+
+def _gif_writer(anim, fps: int, dpi) -> PillowWriter:
+    fig = getattr(anim, "_fig", None)
+    if (getattr(anim, "_mdsl_agg", False) and fig is not None and type(fig.canvas) is FigureCanvasAgg
+            and (dpi is None or dpi == fig.dpi)):
+        return _CanvasPillowWriter(fps=fps)
+    return PillowWriter(fps=fps)
+
+
 def _ffmpeg_available() -> bool:
-    from matplotlib import animation
-    return bool(animation.FFMpegWriter.isAvailable())
+    return bool(FFMpegWriter.isAvailable())
 
 
 class MechanicsVisualizer:
@@ -70,8 +89,6 @@ class MechanicsVisualizer:
         output time. `walls=False` leaves the walls off; `view` (3D): 'xz' (default), 'xy', 'yz'
         or '3d'; `clim` the colour range; `interval` ms between frames on screen (a saved file
         takes its rate from `fps`)."""
-        from matplotlib.animation import FuncAnimation
-
         run = load_run(solution)
         if not len(run.frames):
             raise ValueError("the run holds no output times: nothing to animate")
@@ -169,6 +186,7 @@ class MechanicsVisualizer:
         anim = FuncAnimation(fig, update, frames=len(run.frames), interval=interval, blit=False, repeat=False)
         anim.times = run.times     # the output time of each frame
         anim.run = run
+        anim._mdsl_agg = True      # drawn on its own Agg canvas (see _gif_writer)
         return anim
 
     # --- files ----------------------------------------------------------------------------------
@@ -177,15 +195,13 @@ class MechanicsVisualizer:
         other name (.mp4, .mkv, ...) by ffmpeg (matplotlib's FFMpegWriter) when ffmpeg is
         installed, otherwise as a GIF beside it (x.mp4 -> x.gif) with an FFmpegMissingWarning
         that says so and how to get the mp4."""
-        from matplotlib.animation import FFMpegWriter, PillowWriter
-
         path = Path(path)
         if fps <= 0:
             raise ValueError(f"fps must be positive, got {fps}")
         if path.parent and not path.parent.exists():
             raise FileNotFoundError(f"cannot write '{path}': the folder '{path.parent}' does not exist")
         if path.suffix.lower() == ".gif":
-            anim.save(str(path), writer=PillowWriter(fps=fps), dpi=dpi)
+            anim.save(str(path), writer=_gif_writer(anim, fps, dpi), dpi=dpi)
             return str(path)
         if _ffmpeg_available():
             anim.save(str(path), writer=FFMpegWriter(fps=fps), dpi=dpi)
@@ -195,7 +211,7 @@ class MechanicsVisualizer:
                       f"'{gif}' (GIF) instead. For {path.suffix or 'video'} files install ffmpeg "
                       f"(`apt-get install ffmpeg`, or `conda install ffmpeg`) and save again.",
                       FFmpegMissingWarning, stacklevel=2)
-        anim.save(str(gif), writer=PillowWriter(fps=fps), dpi=dpi)
+        anim.save(str(gif), writer=_gif_writer(anim, fps, dpi), dpi=dpi)
         return str(gif)
 
     # --- plots (mechanics_dsl.plots) ------------------------------------------------------------

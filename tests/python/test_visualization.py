@@ -339,3 +339,21 @@ def test_3d_side_view_leaves_off_the_walls_in_front_of_the_fluid():
     np.testing.assert_allclose(walls.get_offsets(), [[0.1, -0.05]])    # (x, z) of the floor particle
     top = MechanicsVisualizer().animate_fluid(solution([(0.0, f)], dim=3), color="rho", view="xy")
     assert len(top._fig.axes[0].collections[0].get_offsets()) == 1      # the one at z = 0.05
+
+
+def test_gif_frames_taken_from_the_canvas_equal_those_savefig_draws(tmp_path):
+    from matplotlib.animation import PillowWriter
+    frames = [(0.01 * k, [{**r, "x": r["x"] + 0.03 * k, "rho": 1000.0 + 3 * k} for r in column()]) for k in range(4)]
+    csv = write_csv(tmp_path / "r.csv", frames)
+    got = {}
+    for name, writer in (("savefig", PillowWriter), ("canvas", visualization._CanvasPillowWriter)):
+        anim = MechanicsVisualizer().animate_fluid_from_csv(csv)
+        assert name == "savefig" or isinstance(visualization._gif_writer(anim, 10, None), writer)
+        w = writer(fps=10)
+        w.finish = lambda: None          # keep the frames, write no file
+        anim.save(str(tmp_path / "unused.gif"), writer=w)
+        got[name] = [np.array(f.convert("RGBA")) for f in w._frames]
+    assert len(got["savefig"]) == len(got["canvas"]) == 4
+    for a, b in zip(got["savefig"], got["canvas"]):
+        np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(got["canvas"][0], got["canvas"][3])      # the frames do move
