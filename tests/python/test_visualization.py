@@ -6,6 +6,7 @@ HDF5 output read alike."""
 from __future__ import annotations
 
 import math
+import re
 import shutil
 import subprocess
 import warnings
@@ -107,19 +108,19 @@ def test_mp4_without_ffmpeg_falls_back_to_a_gif_with_one_frame_per_output_time(t
     np.testing.assert_array_equal(anim.times, [0.0, 0.01, 0.02, 0.03, 0.04])
 
 
-@pytest.mark.skipif(shutil.which("ffmpeg") is None or shutil.which("ffprobe") is None,
-                    reason="ffmpeg/ffprobe not installed: the mp4 path cannot be exercised here")
+@pytest.mark.skipif(shutil.which("ffmpeg") is None, reason="ffmpeg not installed: the mp4 path cannot be exercised here")
 def test_mp4_with_ffmpeg_has_one_frame_per_output_time(tmp_path):
     frames = [(0.01 * k, [{**r, "y": r["y"] - 0.01 * k} for r in column()]) for k in range(7)]
     anim = MechanicsVisualizer().animate_fluid_from_csv(write_csv(tmp_path / "r.csv", frames))
     with warnings.catch_warnings():
         warnings.simplefilter("error", FFmpegMissingWarning)
         written = MechanicsVisualizer().save_animation_to_file(anim, tmp_path / "r.mp4", fps=10)
-    assert written == str(tmp_path / "r.mp4")
-    probe = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
-                            "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", written],
-                           capture_output=True, text=True, check=True)
-    assert int(probe.stdout.strip()) == 7
+    assert written == str(tmp_path / "r.mp4") and not (tmp_path / "r.gif").exists()
+    # Decode every frame (ffmpeg alone: ffprobe does not come with every ffmpeg) and count them.
+    decoded = subprocess.run(["ffmpeg", "-nostdin", "-v", "info", "-i", written, "-map", "0:v:0", "-f", "null", "-"],
+                             capture_output=True, text=True, check=True)
+    counts = re.findall(r"frame=\s*(\d+)", decoded.stderr)
+    assert counts and int(counts[-1]) == 7
 
 
 def test_hdf5_animation_has_the_walls_and_a_frame_per_snapshot(tmp_path):
