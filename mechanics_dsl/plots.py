@@ -196,6 +196,27 @@ def _frame_index(run: Run, time: Optional[float]) -> int:
     return int(np.argmin(np.abs(run.times - float(time))))
 
 
+def _spacing_or_zero(run: Run) -> float:
+    try:
+        return lattice_spacing(run.frames[0], run.dim)
+    except ValueError:
+        return 0.0
+
+
+def front_walls_off(frame: Dict[str, np.ndarray], depth: str, margin: float, fluid_depth=None) -> np.ndarray:
+    """The rows to draw in a projection along `depth`: every fluid row, and the wall rows whose
+    depth lies within the fluid's depth range (`fluid_depth`, default this frame's) widened by
+    `margin`."""
+    kind = np.asarray(frame["kind"])
+    d = np.asarray(frame[depth], dtype=float)
+    if fluid_depth is None:
+        fd = d[kind == 0]
+        if not fd.size:
+            return np.ones(len(kind), dtype=bool)
+        fluid_depth = (float(fd.min()), float(fd.max()))
+    return (kind == 0) | ((d >= fluid_depth[0] - margin) & (d <= fluid_depth[1] + margin))
+
+
 # --- (a) the state at one time ------------------------------------------------------------------
 def plot_final_state(source: Source, color: str = "p", *, time: Optional[float] = None,
                      title: Optional[str] = None, path=None):
@@ -210,6 +231,11 @@ def plot_final_state(source: Source, color: str = "p", *, time: Optional[float] 
     run = load_run(source)
     i = _frame_index(run, time)
     frame = run.frames[i]
+    if run.dim == 3:
+        # A side view (x, z) of a 3D run: the walls one looks through (y outside the fluid's y
+        # range, widened by half a spacing) would cover the fluid; they are left off.
+        keep = front_walls_off(frame, "y", 0.5 * _spacing_or_zero(run))
+        frame = {k: np.asarray(v)[keep] for k, v in frame.items()}
     n = len(frame["id"])
     axes = "xyz"[:run.dim]
     position = np.zeros((n, 3))

@@ -122,15 +122,13 @@ class MechanicsVisualizer:
         if depth is not None:
             d = np.concatenate([np.asarray(f[depth], dtype=float)[np.asarray(f["kind"]) == 0] for f in run.frames])
             if d.size:
-                tol = 0.5 * dx if dx is not None else 0.0
-                depth_range = (float(d.min()) - tol, float(d.max()) + tol)
+                depth_range = (float(d.min()), float(d.max()))
 
         def coords(i: int, kind_is_fluid: bool):
             frame = run.frames[i]
             keep = (np.asarray(frame["kind"]) == 0) == kind_is_fluid
             if not kind_is_fluid and depth_range is not None:
-                d = np.asarray(frame[depth], dtype=float)
-                keep &= (d >= depth_range[0]) & (d <= depth_range[1])
+                keep &= plots.front_walls_off(frame, depth, 0.5 * (dx or 0.0), depth_range)
             return [np.asarray(frame[a], dtype=float)[keep] for a in axes]
 
         wall_sc = None

@@ -358,3 +358,13 @@ def test_gif_frames_taken_from_the_canvas_equal_those_savefig_draws(tmp_path):
     for a, b in zip(got["savefig"], got["canvas"]):
         np.testing.assert_array_equal(a, b)
     assert not np.array_equal(got["canvas"][0], got["canvas"][3])      # the frames do move
+
+
+def test_3d_final_state_side_view_leaves_off_the_walls_in_front():
+    f = frame([0, 0, 0, 0, 1, 1], x=[0.05, 0.15, 0.05, 0.15, 0.1, 0.1], y=[0.05, 0.05, 0.15, 0.15, 0.1, -0.05],
+              z=[0.05] * 4 + [-0.05, 0.05], vx=[0] * 6, vy=[0] * 6, vz=[0] * 6, rho=[1000] * 6,
+              p=[1.0, 2.0, 3.0, 4.0, 9.0, 9.0])
+    fig = plots.plot_final_state(solution([(0.0, f)], dim=3), "p")
+    walls, fluid = fig.axes[0].collections[:2]
+    np.testing.assert_allclose(walls.get_offsets(), [[0.1, -0.05]])
+    np.testing.assert_allclose(fluid.get_array(), [1.0, 2.0, 3.0, 4.0])
