@@ -260,13 +260,16 @@ def plot_final_state(source: Source, color: str = "p", *, time: Optional[float] 
 
 # --- (b) the dam break: surge front and column height --------------------------------------------
 def find_reference(name: str = MARTIN_MOYCE_FILE, folder=None) -> Optional[Path]:
-    """A file of the project's reference data: in `folder`, in $MDSL_REFERENCE_DATA, or in a
-    `shared/reference-data` folder beside (or above) the current directory or this package."""
+    """A file of the project's reference data: in `folder`, in $MDSL_REFERENCE_DATA, in the
+    copy this package carries (mechanics_dsl/data: the Martin & Moyce table, with its source in
+    its header), or in a `shared/reference-data` folder beside (or above) the current directory
+    or this package."""
     candidates = []
     if folder is not None:
         candidates.append(Path(folder))
     if os.environ.get(REFERENCE_ENV):
         candidates.append(Path(os.environ[REFERENCE_ENV]))
+    candidates.append(Path(__file__).resolve().parent / "data")
     for start in (Path.cwd(), Path(__file__).resolve().parent):
         for up in (start, *start.parents):
             candidates += [up / "shared" / "reference-data", up / "reference-data"]

@@ -200,8 +200,7 @@ def test_front_and_height_by_hand(tmp_path):
 
 def martin_moyce_file() -> Path:
     path = plots.find_reference()
-    if path is None:
-        pytest.skip("shared/reference-data/martin_moyce_1952_front_n2.csv is not beside this checkout")
+    assert path is not None, "the package carries mechanics_dsl/data/martin_moyce_1952_front_n2.csv"
     return path
 
 
