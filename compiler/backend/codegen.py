@@ -39,7 +39,7 @@ STAGES = ("particles", "neighbours", "walls", "rates", "integrate", "output")
 _CORE_HEADERS = ("mdsl/config.hpp", "mdsl/pair.hpp", "mdsl/sweep.hpp",
                  "mdsl/models/PairApproach_Monaghan1992.hpp")
 _RUNTIME_HEADERS = ("mdsl/neighbour_grid.hpp", "mdsl/particles.hpp", "mdsl/geometry.hpp",
-                    "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp")
+                    "mdsl/wall_penetration.hpp", "mdsl/solver_support.hpp", "mdsl/run_hooks.hpp")
 
 AXES = ("x", "y", "z")
 
