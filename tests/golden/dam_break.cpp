@@ -46,6 +46,7 @@
 #include <mdsl/geometry.hpp>
 #include <mdsl/wall_penetration.hpp>
 #include <mdsl/solver_support.hpp>
+#include <mdsl/run_hooks.hpp>
 
 #include <algorithm>
 #include <array>
@@ -53,6 +54,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -450,10 +452,10 @@ mdsl::SnapshotData snapshot(Particles& particles, double t, std::uint64_t step) 
 }  // namespace scene
 
 // --- The run: command line, time loop, outputs, summary ------------------------------------------
-int main(int argc, char** argv) {
-    // Idle threads sleep instead of spinning unless the user chose otherwise: the process runs
-    // itself again once with OMP_WAIT_POLICY=passive (include/mdsl/threads.hpp, WaitPolicy).
-    mdsl::apply_wait_policy_default(argv);
+// The whole run, for main() below (hooks = nullptr) and for the in-process entry of the Python API
+// (include/mdsl/run_hooks.hpp, include/mdsl/inprocess.hpp), which has no main of its own. Returns
+// the exit status.
+int run_solver(int argc, char** argv, mdsl::RunHooks* hooks) {
     using namespace scene;
     mdsl::SolverInfo info;
     info.program = argc > 0 ? argv[0] : "dam_break";
@@ -464,7 +466,7 @@ int main(int argc, char** argv) {
     info.every = output_every;
     info.out_dir = "dam_break_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "991500d398e389f787f3c3720f4c7f897b0168fdb6bcb6bec777bf832fdd9eed",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "3de97e52061a7cc4b8b495c84e2bb6327d281f87ec64ec30b55e893887934033",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
@@ -476,12 +478,15 @@ int main(int argc, char** argv) {
         if (!threads.note.empty()) std::fprintf(stderr, "%s: warning: %s\n", info.program.c_str(), threads.note.c_str());
         mdsl::set_threads(threads.used);
         // SIGTERM and SIGINT stop the run after the step under way with a checkpoint; SIGUSR1
-        // writes one and the run goes on (signals.hpp).
-        mdsl::RunSignals signals;
+        // writes one and the run goes on (signals.hpp). Not inside another program (hooks): the
+        // signals are its own, and it asks for a stop through hooks->progress.
+        std::optional<mdsl::RunSignals> signals;
+        if (!hooks) signals.emplace();
         const bool restart = !options->restart_path.empty();
 
         doing = "making the particles";
         Particles particles = make_particles();
+        if (hooks && !hooks->particles_made(snapshot(particles, 0.0, 0))) return mdsl::exit_ok;
         doing = "making the neighbour grid";
         Grid grid = make_grid();
         mdsl::RunRecord record(info, *options,
@@ -541,6 +546,7 @@ int main(int argc, char** argv) {
         doing = "running";
         mdsl::Outputs outputs(info, *options, restart ? &written : nullptr);
         if (!restart && !record.write(outputs, snapshot(particles, 0.0, 0))) return record.fail_output(0, 0.0, outputs);
+        if (hooks && !restart) hooks->output(snapshot(particles, 0.0, 0));
         auto save = [&](mdsl::CheckpointWriter& w) {
             mdsl::CheckpointIdentity ours = identity;
             ours.checkpoint(w);
@@ -548,11 +554,11 @@ int main(int argc, char** argv) {
             mdsl::OutputsState now = outputs.state();
             now.checkpoint(w);
         };
-        mdsl::Progress progress(options->t_end, options->quiet);
+        mdsl::Progress progress(options->t_end, options->quiet || hooks);
         const mdsl::TimeStepGuard step_guard(dt_start);
 
         while (!clock.done(t) && (options->max_steps == 0 || step < options->max_steps)) {
-            const real dt = static_cast<real>(clock.clip(t, step_summary.dt_next));
+            const real dt = static_cast<real>(clock.clip(t, hooks ? hooks->limit_dt(step_summary.dt_next) : step_summary.dt_next));
             const double t_next = clock.advance(t, dt);
             if (const auto why = step_guard.problem(t, step_summary.dt_next, dt, t_next)) {
                 progress.finish();
@@ -574,12 +580,14 @@ int main(int argc, char** argv) {
                 progress.finish();
                 return record.fail_unstable(step, t, bad, outputs);
             }
-            if (clock.output_due(t) && !record.write(outputs, snapshot(particles, t, step)))
-                return record.fail_output(step, t, outputs);
+            if (clock.output_due(t)) {
+                if (!record.write(outputs, snapshot(particles, t, step))) return record.fail_output(step, t, outputs);
+                if (hooks) hooks->output(snapshot(particles, t, step));
+            }
             // A checkpoint on schedule, when SIGUSR1 asked for one, and before a stop by SIGTERM or
             // SIGINT; it only reads the state, so a run that writes them takes the same steps.
-            const bool scheduled = checkpoints.due(t), asked = signals.checkpoint_asked();
-            const int stop = signals.stop();
+            const bool scheduled = checkpoints.due(t), asked = signals && signals->checkpoint_asked();
+            const int stop = signals ? signals->stop() : 0;
             if (scheduled || asked || stop != 0) {
                 if (!record.write_checkpoint(options->checkpoint_path, t, step, save)) {
                     progress.finish();
@@ -592,21 +600,36 @@ int main(int argc, char** argv) {
                 return record.stop_on_signal(stop, step, t, outputs);
             }
             progress.update(t, dt, step, particles.size());
+            if (hooks && !hooks->progress(t, options->t_end, dt, step, particles.size())) return mdsl::exit_stopped;
         }
         progress.finish();
+        if (hooks) hooks->finished(snapshot(particles, t, step));
         return record.finish(t, step, particles.kind, outputs);
     } catch (const mdsl::UsageError& e) {
         std::fprintf(stderr, "%s: error: %s\n(run '%s --help' for the options)\n", info.program.c_str(), e.what(),
                      info.program.c_str());
+        if (hooks) hooks->error = e.what();
         return mdsl::exit_error;
     } catch (const std::bad_alloc&) {
         mdsl::report_out_of_memory(info, doing);
+        if (hooks) hooks->error = std::string("out of memory while ") + doing;
         return mdsl::exit_error;
     } catch (const std::length_error& e) {  // a container asked for more than it can ever hold
         mdsl::report_out_of_memory(info, doing, e.what());
+        if (hooks) hooks->error = std::string("out of memory while ") + doing + " (" + e.what() + ")";
         return mdsl::exit_error;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%s: error: %s\n", info.program.c_str(), e.what());
+        if (hooks) hooks->error = e.what();
         return mdsl::exit_error;
     }
 }
+
+#ifndef MDSL_INPROCESS
+int main(int argc, char** argv) {
+    // Idle threads sleep instead of spinning unless the user chose otherwise: the process runs
+    // itself again once with OMP_WAIT_POLICY=passive (include/mdsl/threads.hpp, WaitPolicy).
+    mdsl::apply_wait_policy_default(argv);
+    return run_solver(argc, argv, nullptr);
+}
+#endif
