@@ -118,6 +118,21 @@ def _compiler_version(cxx: str) -> str:
         raise BuildError(f"cannot run the compiler '{cxx}': {e.strerror}") from None
 
 
+def _cpu_identity(command: Sequence[str]) -> str:
+    """With -march=native the binary is this processor's: a cache folder shared between machines
+    (a home directory on a cluster) must not hand it to another, where it would die of an illegal
+    instruction, taking the interpreter with it."""
+    if not any(c == "-march=native" or c == "-mtune=native" for c in command):
+        return ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            lines = [ln for ln in f if ln.startswith(("model name", "flags", "vendor_id"))]
+        return "".join(sorted(set(lines)))
+    except OSError:
+        import platform
+        return platform.processor() or platform.machine()
+
+
 def _headers_digest() -> str:
     """The runtime headers the solver includes: a change in them is a change of the code."""
     h = hashlib.sha256()
@@ -160,7 +175,8 @@ def build_module(cpp_text: str, name: str, *, cache_dir: Optional[os.PathLike] =
     # real ones contain the key), the compiler's version and Python's ABI (the suffix) with it.
     probe = _module_command(ident, Path("SOURCE"), Path("TARGET"))
     h = hashlib.sha256()
-    for part in (cpp_text, _headers_digest(), "\0".join(probe), _compiler_version(probe[0]), suffix, ident):
+    for part in (cpp_text, _headers_digest(), "\0".join(probe), _compiler_version(probe[0]), _cpu_identity(probe),
+                 suffix, ident):
         h.update(part.encode())
         h.update(b"\0\1")
     key = h.hexdigest()
@@ -351,6 +367,7 @@ def simulate(module, t_span, dt: Optional[float] = None, *, every: Optional[floa
             f"{stats.get('steps', '?')} steps (down to {result['dt_control_min']:.4g} s); dt is an upper bound, "
             f"so those steps used the stable step (the run's steps: {stats.get('dt_min', 0):.4g} .. "
             f"{stats.get('dt_max', 0):.4g} s)", UserWarning, stacklevel=2)
+    _warn_from_stats(stats, module.scene)
     return Solution(np.asarray(result["times"], dtype=np.float64), frames, final, stats, int(module.dim),
                     None if dt is None else dt_max)
 
@@ -370,3 +387,20 @@ def initial_particles(module, **run_options) -> Tuple[np.ndarray, np.ndarray]:
     xyz = np.column_stack([start[a] for a in axes])
     fluid = start["kind"] == 0
     return xyz[fluid], xyz[~fluid]
+
+
+def _warn_from_stats(stats: Dict[str, Any], scene: str) -> None:
+    """The warnings the standalone solver prints even with --quiet (its stderr, which a notebook
+    does not show), as Python warnings: fluid through a wall, a fixed step past the CFL limit."""
+    n = int(stats.get("wall_penetrations", 0) or 0)
+    if n > 0:
+        first = stats.get("first_wall_penetration", {})
+        warnings.warn(f"{scene}: {n} fluid particle{'s' if n != 1 else ''} passed through a wall, all its layers "
+                      f"(the first, particle {first.get('id')}, through '{first.get('wall')}' at t = "
+                      f"{first.get('t', 0):g} s); a larger \\soundspeed, a smaller \\parameter{{cfl}} or more wall "
+                      "layers keep the fluid out", UserWarning, stacklevel=3)
+    cfl = stats.get("fixed_dt_vs_cfl") or {}
+    if int(cfl.get("steps_exceeded", 0) or 0) > 0:
+        warnings.warn(f"{scene}: the scene's fixed time step exceeded the CFL limit in {cfl['steps_exceeded']} of "
+                      f"{stats.get('steps')} steps, by up to {cfl.get('worst_ratio', 0):.3g} times (first at t = "
+                      f"{cfl.get('first_t', 0):g} s)", UserWarning, stacklevel=3)

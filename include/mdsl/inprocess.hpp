@@ -203,7 +203,15 @@ void define_module(py::module_& m, RunSolver run_solver, int dim, const char* sc
             int status;
             {
                 py::gil_scoped_release released;
+#if defined(_OPENMP)
+                // The run sets the thread count of this thread's later parallel regions
+                // (omp_set_num_threads); other OpenMP code of the process gets its own back.
+                const int threads_before = omp_get_max_threads();
+#endif
                 status = run_solver(static_cast<int>(words.size()), argv.data(), &hooks);
+#if defined(_OPENMP)
+                omp_set_num_threads(threads_before);
+#endif
             }
             hooks.raise_pending();
             return hooks.result(status, dim);

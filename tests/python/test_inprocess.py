@@ -259,3 +259,32 @@ def test_progress_bar_text_and_terminal_line():
     quiet = io.StringIO()
     ProgressBar(1.0, stream=quiet, notebook=False).close()  # nothing ran: nothing drawn
     assert quiet.getvalue() == ""
+
+
+def test_progress_bar_in_a_notebook_without_ipython_display(monkeypatch):
+    import builtins
+    import io
+
+    real_import = builtins.__import__
+
+    def no_ipython(name, *args, **kwargs):
+        if name.startswith("IPython"):
+            raise ImportError(name)
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_ipython)
+    out = io.StringIO()
+    bar = ProgressBar(1.0, stream=out, notebook=True)
+    bar.update(0.25, 1.0, 1e-4, 10, 100)
+    bar.done(1.0, 40, 100)
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 2 and "25%" in lines[0] and "100%" in lines[1] and "\r" not in out.getvalue()
+
+
+def test_max_steps_gives_the_end_state_as_final(dam):
+    _, _, module, _, _ = dam
+    s = ip.simulate(module, (0, T_END), max_steps=30, progress=False)
+    assert s.stats["steps"] == 30 and list(s.times) == [0.0]
+    assert s.final is not s.frames[-1] and np.all(np.diff(s.final["id"].astype(np.int64)) > 0)
+    assert not np.array_equal(s.final["y"], s.frames[0]["y"])
