@@ -92,7 +92,13 @@ inline py::dict to_dict(Frame&& f, int dim) {
     return d;
 }
 
-class PythonHooks final : public RunHooks {
+#if defined(__GNUC__)
+#define MDSL_INPROCESS_HIDDEN __attribute__((visibility("hidden")))  // as pybind11's own types
+#else
+#define MDSL_INPROCESS_HIDDEN
+#endif
+
+class MDSL_INPROCESS_HIDDEN PythonHooks final : public RunHooks {
 public:
     PythonHooks(py::object progress, bool initial_only) : progress_(std::move(progress)), initial_only_(initial_only) {}
 
