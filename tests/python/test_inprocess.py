@@ -288,3 +288,50 @@ def test_max_steps_gives_the_end_state_as_final(dam):
     assert s.stats["steps"] == 30 and list(s.times) == [0.0]
     assert s.final is not s.frames[-1] and np.all(np.diff(s.final["id"].astype(np.int64)) > 0)
     assert not np.array_equal(s.final["y"], s.frames[0]["y"])
+
+
+def test_cache_key_and_concurrent_builds_without_a_compiler(tmp_path, monkeypatch):
+    """The cache's bookkeeping with the compiler replaced by a stand-in (no C++ is compiled):
+    two builds of the same code at once leave one whole module and no temporary file; other code
+    is another module; a failed build raises BuildError with the compiler's message and leaves
+    nothing behind."""
+    import subprocess
+    real_run = subprocess.run
+    calls = []
+    barrier = threading.Barrier(2, timeout=10)
+
+    def fake_run(command, **kwargs):
+        if "-shared" not in command:  # pkg-config, the compiler's --version: the real ones
+            return real_run(command, **kwargs)
+        calls.append(command)
+        target = Path(command[command.index("-o") + 1])
+        if "mdsl_BROKEN_" in command[command.index("-o") - 1]:
+            return subprocess.CompletedProcess(command, 1, "", "error: this does not compile")
+        if len(calls) <= 2:
+            barrier.wait()  # both builds are under way at once
+        target.write_bytes(b"module " + target.name.encode() * 1000)
+        return subprocess.CompletedProcess(command, 0, "", "")
+
+    monkeypatch.setattr(ip.subprocess, "run", fake_run)
+    monkeypatch.setattr(ip, "_load", lambda name, path: (name, path.read_bytes()))
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(ip.build_module("int x;", "s", cache_dir=tmp_path)))
+               for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 2 and len(results) == 2 and results[0][0] == results[1][0]
+    modules = list(tmp_path.glob("mdsl_s_*.so"))
+    assert len(modules) == 1 and modules[0].read_bytes().startswith(b"module ")
+    # Each build wrote a name of its own, never the module's: a reader sees a whole file or none.
+    outs = [c[c.index("-o") + 1] for c in calls]
+    assert len(set(outs)) == 2 and str(modules[0]) not in outs
+    assert not list(tmp_path.glob(".*"))  # no temporary file left
+    ip.build_module("int x;", "s", cache_dir=tmp_path)
+    assert len(calls) == 2 and not ip.last_build.built  # cached
+    other = ip.build_module("int y;", "s", cache_dir=tmp_path)
+    assert len(calls) == 3 and other[0] != results[0][0] and len(list(tmp_path.glob("mdsl_s_*.so"))) == 2
+    with pytest.raises(ip.BuildError, match="this does not compile"):
+        ip.build_module("BROKEN", "BROKEN", cache_dir=tmp_path)
+    assert not list(tmp_path.glob("mdsl_BROKEN_*.so")) and not list(tmp_path.glob(".*"))
