@@ -24,7 +24,6 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
-#include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
@@ -51,9 +50,19 @@ inline Frame copy_sorted(const SnapshotData& s) {
     Frame f;
     f.time = s.time;
     f.step = s.step;
-    std::vector<std::size_t> order(s.n);
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return s.id[a] < s.id[b]; });
+    // Ids are unique and below the start's particle count (some may be gone): a bucket per id
+    // puts them in order in linear time, where a sort per output would cost n log n.
+    std::uint32_t max_id = 0;
+    for (std::size_t i = 0; i < s.n; ++i) max_id = std::max(max_id, s.id[i]);
+    std::vector<std::size_t> order;
+    order.reserve(s.n);
+    if (s.n > 0) {
+        constexpr std::size_t none = ~std::size_t(0);
+        std::vector<std::size_t> slot(std::size_t(max_id) + 1, none);
+        for (std::size_t i = 0; i < s.n; ++i) slot[s.id[i]] = i;
+        for (const std::size_t i : slot)
+            if (i != none) order.push_back(i);
+    }
     auto gather = [&](auto* from, auto& to) {
         to.resize(s.n);
         for (std::size_t k = 0; k < s.n; ++k) to[k] = from[order[k]];
