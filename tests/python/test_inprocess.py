@@ -335,3 +335,28 @@ def test_cache_key_and_concurrent_builds_without_a_compiler(tmp_path, monkeypatc
     with pytest.raises(ip.BuildError, match="this does not compile"):
         ip.build_module("BROKEN", "BROKEN", cache_dir=tmp_path)
     assert not list(tmp_path.glob("mdsl_BROKEN_*.so")) and not list(tmp_path.glob(".*"))
+
+
+def test_3d_arrays_and_the_solvers_warnings(dam):
+    """tests/scenes/unstable_3d.mdsl (300 fluid particles): water enters the hollow of a solid
+    slab through its shell from t = 0.31 s (test_solver_runs.py); stopped at 0.35 s the run ends
+    "ok", and what the standalone solver warns about on stderr comes as a Python warning."""
+    _, _, _, _, cache = dam
+    scene = SCENES / "unstable_3d.mdsl"
+    module = ip.build_module(pipeline.compile_to_cpp(scene.read_text(), str(scene))[0], "unstable_3d",
+                             cache_dir=cache)
+    assert module.dim == 3
+    with pytest.warns(UserWarning, match=r"passed through a wall.*'slab'"):
+        s = ip.simulate(module, (0, 0.35), every=0.35, progress=False)
+    assert s.dim == 3 and list(s.times) == [0.0, 0.35] and s.stats["wall_penetrations"] > 0
+    n = s.stats["n_fluid"] + s.stats["n_boundary"]
+    assert set(s.final) == {"id", "kind", "x", "y", "z", "vx", "vy", "vz", "rho", "p"}
+    assert all(v.shape == (n,) for v in s.frames[0].values())
+    # Fluid that left the domain (through the slab's hollow) is gone from the later frames.
+    assert s.stats["n_removed"] > 0
+    assert all(v.shape == (n - s.stats["n_removed"],) for v in s.final.values())
+    assert np.all(np.diff(s.final["id"].astype(np.int64)) > 0)
+    fluid, walls = ip.initial_particles(module)
+    assert fluid.shape == (s.stats["n_fluid"], 3) and walls.shape == (s.stats["n_boundary"], 3)
+    # The column 0.2 x 0.2 x 0.5 m at spacing 0.04 m, above the slab (its top at z = 0).
+    assert fluid[:, 2].min() > 0 and fluid[:, 2].max() <= 0.5 and walls[:, 2].max() <= 0
