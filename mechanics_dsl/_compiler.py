@@ -129,8 +129,11 @@ class PhysicsCompiler:
         self._need_compiled("simulate_sph")
         if self._module is None:
             from . import _inprocess
-            self._module = _inprocess.build_module(self._cpp, self._compiled.program.name,
-                                                   cache_dir=self.cache_dir)
+            try:
+                self._module = _inprocess.build_module(self._cpp, self._compiled.program.name,
+                                                       cache_dir=self.cache_dir)
+            except _inprocess.BuildError as e:
+                raise MechanicsDSLError(f"the solver module could not be built: {e}") from e
         return self._module
 
     # --- particles ----------------------------------------------------------------------------
@@ -157,7 +160,8 @@ class PhysicsCompiler:
         not compile, ValueError for a bad t_span, and MechanicsDSLError with the solver's
         message and exit status for a run that failed (e.g. became unstable)."""
         self._need_compiled("simulate_sph")
-        t0, t1 = _check_t_span(t_span)
+        from ._inprocess import check_t_span
+        t0, t1 = check_t_span(t_span)
         cap = os.environ.get(T_END_CAP_ENV)
         if cap:
             try:
@@ -172,7 +176,11 @@ class PhysicsCompiler:
         from . import _inprocess
         if self.threads is not None and "threads" not in run_options:
             run_options["threads"] = self.threads
-        self._solution = _inprocess.simulate(module, (t0, t1), dt, every=every, progress=progress, **run_options)
+        try:
+            self._solution = _inprocess.simulate(module, (t0, t1), dt, every=every, progress=progress,
+                                                 **run_options)
+        except _inprocess.SolverError as e:
+            raise MechanicsDSLError(e.message, self._diagnostics, e.exit_status) from e
         return self._solution
 
     @property
@@ -190,21 +198,6 @@ class PhysicsCompiler:
         --csv writes. Returns the path."""
         solution = self.solution
         return write_seed_csv(solution, path, fields)
-
-
-def _check_t_span(t_span) -> Tuple[float, float]:
-    try:
-        t0, t1 = (float(v) for v in t_span)
-    except (TypeError, ValueError):
-        raise ValueError(f"t_span must be a pair (t0, t_end) of numbers, got {t_span!r}") from None
-    if not (math.isfinite(t0) and math.isfinite(t1)):
-        raise ValueError(f"t_span must be finite, got {t_span!r}")
-    if t0 != 0:
-        raise ValueError(f"t_span must start at 0 (a scene's state is known at t = 0 only; to continue a run, "
-                         f"use the solver's --restart), got t0 = {t0:g}")
-    if not t1 > t0:
-        raise ValueError(f"t_span's end must be after its start, got {t_span!r}")
-    return t0, t1
 
 
 def _shortest(v: float) -> str:

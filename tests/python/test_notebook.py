@@ -3,7 +3,6 @@ temporary folder (the .ipynb is read as JSON; no Jupyter needed), and it writes 
 Cells tagged `needs-ipython` (inline display) run only where IPython is installed."""
 from __future__ import annotations
 
-import importlib
 import json
 from pathlib import Path
 
@@ -12,9 +11,6 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[2]
 NOTEBOOK = REPO / "examples" / "python_api.ipynb"
-
-_HAS_COMPILER = hasattr(importlib.import_module("mechanics_dsl"), "PhysicsCompiler")
-
 
 def code_cells():
     nb = json.loads(NOTEBOOK.read_text())
@@ -38,9 +34,6 @@ def test_the_notebook_is_valid_and_follows_the_page():
         assert name in text, f"the notebook does not show {name}"
 
 
-@pytest.mark.skipif(not _HAS_COMPILER,
-                    reason="mechanics_dsl.PhysicsCompiler (mechanics_dsl/_compiler.py, the integrator's part) "
-                           "is not in this checkout yet; the notebook is written against its API")
 def test_the_notebook_runs_top_to_bottom(tmp_path, monkeypatch):
     from PIL import Image
 

@@ -49,7 +49,7 @@ def test_what_needs_a_good_scene_raises_with_the_diagnostics():
 
 
 @pytest.mark.parametrize("t_span, why", [
-    ((0,), "a pair"), ("ab", "a pair"), ((0, float("nan")), "finite"), ((0.5, 1.0), "start at 0"),
+    ((0,), "a pair"), ("ab", "a pair"), ((0, float("nan")), "finite"), ((0.5, 1.0), "start at t0 = 0"),
     ((0, 0), "after its start"), ((0, -1), "after its start"),
 ])
 def test_a_bad_t_span_is_a_value_error_before_anything_is_built(t_span, why):
