@@ -57,3 +57,19 @@ def test_a_bad_t_span_is_a_value_error_before_anything_is_built(t_span, why):
     compiler.compile_dsl((EXAMPLES / "seed_dam_break.mdsl").read_text())
     with pytest.raises(ValueError, match=why):
         compiler.simulate_sph(t_span=t_span)
+
+
+def test_export_particles_writes_what_the_standalone_solvers_csv_holds(build_solver, tmp_path):
+    """The in-process run and the page's CSV against the standalone solver of the same scene:
+    the same text, byte for byte (the same run, and the same number formats)."""
+    scene = EXAMPLES / "seed_dam_break.mdsl"
+    compiler = PhysicsCompiler(threads=1)
+    assert compiler.compile_dsl(scene.read_text(), name=str(scene))["success"]
+    compiler.simulate_sph(t_span=(0, 0.01), every=0.0025, progress=False)
+    exported = compiler.export_particles(str(tmp_path / "api.csv"), fields=("vx", "vy", "p", "speed", "kind"))
+    build_solver(scene).run("--t-end", "0.01", "--every", "0.0025", "--threads", "1", "--out", "", "--quiet",
+                            "--csv", "solver.csv", "--csv-fields", "vx,vy,p,speed,kind", cwd=tmp_path)
+    ours, theirs = (tmp_path / "api.csv").read_text(), (tmp_path / "solver.csv").read_text()
+    assert exported == str(tmp_path / "api.csv")
+    assert ours.count("\n") == theirs.count("\n") > 2145 * 4
+    assert ours == theirs
