@@ -49,7 +49,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 from . import pipeline
 from ._version import __version__
 from .backend import codegen, resources
-from .diagnostics import DiagnosticSink, UserError, render_all
+from .diagnostics import DiagnosticSink, UserError, render_all, split_lines
 from .frontend import check, parser, source
 
 EXIT_OK, EXIT_USER = 0, 1
@@ -99,13 +99,13 @@ class _Locator:
     (tomllib gives values, not positions)."""
 
     def __init__(self, path: str, text: str):
-        self.path, self.lines = path, text.splitlines()
+        self.path, self.lines = path, split_lines(text)
 
     def at(self, key: str, table: Optional[str] = None) -> str:
         section: Optional[str] = None
-        header = re.compile(r"\s*\[\s*([A-Za-z0-9_.\- \"]+?)\s*\]")
-        pattern = re.compile(r'\s*(?:"%s"|\'%s\'|%s)\s*=' % ((re.escape(key),) * 3))
-        inline = re.compile(r'[{,]\s*(?:"%s"|%s)\s*=' % ((re.escape(key),) * 2))
+        header = re.compile(r"\s*\[\s*([A-Za-z0-9_.\- \"]+?)\s*\]", flags=re.ASCII)
+        pattern = re.compile(r'\s*(?:"%s"|\'%s\'|%s)\s*=' % ((re.escape(key),) * 3), flags=re.ASCII)
+        inline = re.compile(r'[{,]\s*(?:"%s"|%s)\s*=' % ((re.escape(key),) * 2), flags=re.ASCII)
         for number, line in enumerate(self.lines, start=1):
             m = header.match(line)
             if m and not line.lstrip().startswith("[["):
@@ -241,9 +241,9 @@ def _load_toml(path: Path) -> Tuple[dict, str]:
         raise SweepError("the sweep file is not UTF-8 text", str(path)) from None
     except tomllib.TOMLDecodeError as e:
         msg = str(e)
-        m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
+        m = re.search(r"\(at line (\d+), column (\d+)\)", msg, flags=re.ASCII)
         where = f"{path}:{m.group(1)}:{m.group(2)}" if m else str(path)
-        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg)
+        msg = re.sub(r"\s*\(at line \d+, column \d+\)", "", msg, flags=re.ASCII)
         raise SweepError(f"not valid TOML: {msg}", where,
                          notes=["the format is described in docs/batch.md"]) from None
     return data, text
@@ -434,7 +434,7 @@ def read_plan(path: Path, output: Optional[str] = None) -> Plan:
 
 def _slurm_seconds(text: str) -> Optional[int]:
     """Slurm's time formats (M, M:S, H:M:S, D-H, D-H:M, D-H:M:S) -> seconds."""
-    m = re.fullmatch(r"(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?", text.strip())
+    m = re.fullmatch(r"(?:(\d+)-)?(\d+)(?::(\d+))?(?::(\d+))?", text.strip(), flags=re.ASCII)
     if not m:
         return None
     d, a, b, c = (int(x) if x else None for x in m.groups())
@@ -933,7 +933,7 @@ def _main(args: argparse.Namespace) -> int:
     if len(runs) > 1001:
         _say(f"warning: {len(runs)} runs: Slurm's default MaxArraySize allows array indices up "
              "to 1000; ask your admins, or split the study")
-    if re.search(r"\s", str(plan.folder)):
+    if re.search(r"\s", str(plan.folder), flags=re.ASCII):
         _say(f"warning: the sweep folder '{plan.folder}' has a space in its path: sweep.sbatch's "
              "#SBATCH --chdir cannot hold it (the local runner can); choose another folder")
     if not args.run_local:
