@@ -47,8 +47,14 @@ def probe(xdmf: Path, out: Path, pngs: bool, ends: bool = False, colour: str = "
         args.append("--ends")
     if colour:
         args += ["--colour", colour]
-    result = subprocess.run(args, capture_output=True, text=True, timeout=600,
-                            env={**os.environ, "HOME": str(out)})  # ParaView's settings stay here
+    for attempt in range(3):
+        result = subprocess.run(args, capture_output=True, text=True, timeout=600,
+                                env={**os.environ, "HOME": str(out)})  # ParaView's settings stay here
+        # xvfb-run -a picks a display that is free when it looks; two started at once (another
+        # test run on the machine) can pick the same one, and pvpython then aborts opening its
+        # window. That is the machine, not the files: start again on another display.
+        if not (result.returncode == 134 and "CreateAWindow" in result.stderr):
+            break
     assert result.returncode == 0 and report.exists(), (
         f"pvpython failed ({result.returncode}):\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}")
     return json.loads(report.read_text())
