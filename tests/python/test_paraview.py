@@ -13,6 +13,7 @@ import json
 import os
 import shutil
 import subprocess
+import time
 from pathlib import Path
 
 import h5py
@@ -55,6 +56,7 @@ def probe(xdmf: Path, out: Path, pngs: bool, ends: bool = False, colour: str = "
         # window. That is the machine, not the files: start again on another display.
         if not (result.returncode == 134 and "CreateAWindow" in result.stderr):
             break
+        time.sleep(5 * (attempt + 1))
     assert result.returncode == 0 and report.exists(), (
         f"pvpython failed ({result.returncode}):\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}")
     return json.loads(report.read_text())
