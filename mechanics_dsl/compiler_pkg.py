@@ -21,6 +21,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
+from ._checks import positive_number
 from .parser import RegionDef
 
 __all__ = ["ParticleGenerator"]
@@ -35,15 +36,7 @@ def _lround(x: float) -> int:
 
 
 def _check_spacing(spacing) -> float:
-    if isinstance(spacing, bool):
-        raise ValueError(f"spacing must be a number, got {spacing!r}")
-    try:
-        dx = float(spacing)
-    except (TypeError, ValueError):
-        raise ValueError(f"spacing must be a number, got {spacing!r}") from None
-    if not (dx > 0 and math.isfinite(dx)):
-        raise ValueError(f"spacing must be positive and finite, got {spacing!r}")
-    return dx
+    return positive_number(spacing, "spacing")
 
 
 def _check_layers(layers) -> int:

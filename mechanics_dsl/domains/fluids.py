@@ -45,6 +45,8 @@ from typing import Callable, Dict, Tuple
 
 import numpy as np
 
+from .._checks import positive_number
+
 __all__ = ["SPHKernels", "Kernel", "KERNEL_NAMES"]
 
 _PI = math.pi
@@ -60,13 +62,7 @@ def _check_dim(dim) -> int:
 
 
 def _check_h(h) -> float:
-    try:
-        value = float(h)
-    except (TypeError, ValueError):
-        raise ValueError(f"the smoothing length h must be a number, got {h!r}") from None
-    if not (value > 0 and math.isfinite(value)):
-        raise ValueError(f"the smoothing length h must be positive and finite, got {h!r}")
-    return value
+    return positive_number(h, "the smoothing length h")
 
 
 def _distances(r) -> np.ndarray:
@@ -379,51 +375,25 @@ class SPHKernels:
         """The viscosity kernel's Laplacian, c (1 - r/H) >= 0 (the muller2003 kernel's L)."""
         return SPHKernels.get("muller2003", dim).L(r, h)
 
-    # -- the q = r/h kernels ---------------------------------------------------------------------
-    @staticmethod
-    def cubic_spline(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("cubic_spline", dim).W(r, h)
 
-    @staticmethod
-    def cubic_spline_gradient(r, h, dim: int = DEFAULT_DIM, vectors: bool = False):
-        return SPHKernels.get("cubic_spline", dim).gradient(r, h, vectors=vectors)
+def _by_name(kernel: str) -> None:
+    """SPHKernels.<kernel>, <kernel>_gradient and <kernel>_laplacian for a registry kernel of
+    the q = r/h family: its value, gradient and Laplacian (Kernel.W, .gradient, .L)."""
+    def value(r, h, dim: int = SPHKernels.DEFAULT_DIM):
+        return SPHKernels.get(kernel, dim).W(r, h)
 
-    @staticmethod
-    def cubic_spline_laplacian(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("cubic_spline", dim).L(r, h)
+    def gradient(r, h, dim: int = SPHKernels.DEFAULT_DIM, vectors: bool = False):
+        return SPHKernels.get(kernel, dim).gradient(r, h, vectors=vectors)
 
-    @staticmethod
-    def quintic_spline(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("quintic_spline", dim).W(r, h)
+    def laplacian(r, h, dim: int = SPHKernels.DEFAULT_DIM):
+        return SPHKernels.get(kernel, dim).L(r, h)
 
-    @staticmethod
-    def quintic_spline_gradient(r, h, dim: int = DEFAULT_DIM, vectors: bool = False):
-        return SPHKernels.get("quintic_spline", dim).gradient(r, h, vectors=vectors)
+    for suffix, f, what in (("", value, "value W"), ("_gradient", gradient, "gradient"),
+                            ("_laplacian", laplacian, "Laplacian")):
+        f.__name__ = f.__qualname__ = kernel + suffix
+        f.__doc__ = f"The {what} of the registry kernel '{kernel}' (SPHKernels.get('{kernel}', dim))."
+        setattr(SPHKernels, kernel + suffix, staticmethod(f))
 
-    @staticmethod
-    def quintic_spline_laplacian(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("quintic_spline", dim).L(r, h)
 
-    @staticmethod
-    def wendland_c2(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("wendland_c2", dim).W(r, h)
-
-    @staticmethod
-    def wendland_c2_gradient(r, h, dim: int = DEFAULT_DIM, vectors: bool = False):
-        return SPHKernels.get("wendland_c2", dim).gradient(r, h, vectors=vectors)
-
-    @staticmethod
-    def wendland_c2_laplacian(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("wendland_c2", dim).L(r, h)
-
-    @staticmethod
-    def wendland_c4(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("wendland_c4", dim).W(r, h)
-
-    @staticmethod
-    def wendland_c4_gradient(r, h, dim: int = DEFAULT_DIM, vectors: bool = False):
-        return SPHKernels.get("wendland_c4", dim).gradient(r, h, vectors=vectors)
-
-    @staticmethod
-    def wendland_c4_laplacian(r, h, dim: int = DEFAULT_DIM):
-        return SPHKernels.get("wendland_c4", dim).L(r, h)
+for _kernel in ("cubic_spline", "quintic_spline", "wendland_c2", "wendland_c4"):
+    _by_name(_kernel)

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import SCENES, mdslc
+from conftest import EXAMPLES, SCENES, mdslc
 
 h5py = pytest.importorskip("h5py")
 pytest.importorskip("pybind11")
@@ -28,22 +28,8 @@ from mdsl import pipeline  # noqa: E402
 from mechanics_dsl import _inprocess as ip  # noqa: E402
 from mechanics_dsl.progress import ProgressBar  # noqa: E402
 
-DAM = r"""\system{dam_break}
-\region{fluid_zone}{rectangle}
-\constraint{x}{0, 0.5}
-\constraint{y}{0, 1.0}
-\region{walls}{line}
-\constraint{x}{0, 2.0}
-\constraint{y}{0, 0}
-\fluid{water}{fluid_zone}
-\density{1000}
-\viscosity{0.001}
-\smoothing{0.02}
-\boundary{walls}
-\parameter{g}{9.81}
-\endtime{0.05}
-\output{0.01}
-"""
+# The seed page's scene (examples/seed_dam_break.mdsl), ended early.
+DAM = (EXAMPLES / "seed_dam_break.mdsl").read_text() + "\\endtime{0.05}\n\\output{0.01}\n"
 T_END = 0.05
 
 
