@@ -52,3 +52,17 @@ def test_installed_compiler_generates_the_same_code(installed, tmp_path):
 def test_installed_package_has_the_sweep_template(installed):
     """`mdslc sweep` writes its Slurm script from templates/batch/ (a subfolder of the templates)."""
     assert (installed / "mdsl" / "templates" / "batch" / "sweep.sbatch.j2").is_file()
+
+
+def test_installed_package_has_the_python_api_and_its_data(installed, tmp_path):
+    """`import mechanics_dsl` works from the installed wheel alone, with the Martin & Moyce table
+    it overlays on the dam-break plot and the header its in-process module is built with."""
+    code = ("import mechanics_dsl, mechanics_dsl.plots as p, mdsl.backend.resources as r, os; "
+            "print(mechanics_dsl.__file__); print(p.find_reference()); "
+            "print(os.path.isfile(os.path.join(r.include_dir(), 'mdsl', 'inprocess.hpp')))")
+    env = dict(os.environ, PYTHONPATH=str(installed))
+    result = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    package, table, header = result.stdout.split("\n")[:3]
+    assert package.startswith(str(installed)) and table.startswith(str(installed)), result.stdout
+    assert table.endswith("martin_moyce_1952_front_n2.csv") and header == "True"
