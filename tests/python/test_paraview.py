@@ -197,3 +197,19 @@ def test_readers_follow_the_groups_of_a_long_series(build_solver, tmp_path):
     assert counts[0] == (stats["n_fluid"], stats["n_boundary"])
     for name in READERS:
         check_reader(name, seen[name], times, counts)
+
+
+def test_every_reader_opens_compressed_snapshots(build_solver, tmp_path):
+    """--compress (chunked, deflated datasets): ParaView's HDF5 inflates them, in every reader."""
+    require_paraview()
+    solver = build_solver(EXAMPLES / "dam_break.mdsl")
+    _, stats = solver.run_with_stats(tmp_path, "--t-end", "0.006", "--every", "0.003", "--out", "out",
+                                     "--compress", "4")
+    h5 = sorted((tmp_path / "out").glob("dam_break_*.h5"))
+    with h5py.File(h5[-1]) as f:
+        assert f["fluid/position"].compression == "gzip"
+    seen = probe(tmp_path / "out" / "dam_break.xdmf", tmp_path, pngs=False)
+    counts = block_counts(h5)
+    assert counts == [(stats["n_fluid"], stats["n_boundary"])] * 3
+    for name in READERS:
+        check_reader(name, seen[name], [0.0, 0.003, 0.006], counts)
