@@ -99,6 +99,11 @@ def make_parser() -> argparse.ArgumentParser:
                         "hashed (only cells with particles and their neighbours: memory follows "
                         "the particles), or auto (default): hashed where the box has more than 2 "
                         "cells per particle")
+    p.add_argument("--pairs", choices=tuple(codegen.PAIR_LOOPS), default=codegen.DEFAULT_PAIR_LOOP,
+                   help="the pair loop the solver gets by default: float (default) SIMD lanes in "
+                        "float on positions relative to each cell, double lanes, or scalar; a "
+                        "scene with a model that has no lane form gets the scalar loop. Compiling "
+                        "with -DMDSL_PAIRS=0/1/2 overrides it (scalar/float/double)")
     p.add_argument("--max-particles", metavar="N", type=_count, default=DEFAULT_MAX_PARTICLES,
                    help=f"refuse a scene with more than N particles (default: "
                         f"{DEFAULT_MAX_PARTICLES}, about 190 bytes each); for a larger run raise "
@@ -337,7 +342,8 @@ def _run(args: argparse.Namespace) -> int:
         name, text = source.read_scene(args.scene)
         limits = Limits(args.max_particles, args.max_cells, args.precision)
         cpp, compiled = pipeline.compile_to_cpp(text, name, limits=limits,
-                                                max_errors=args.max_errors, cell_index=args.cell_index)
+                                                max_errors=args.max_errors, cell_index=args.cell_index,
+                                                pairs=args.pairs)
     except source.SourceError as e:
         _stderr(f"mdslc: error: {e}\n")
         return EXIT_USER

@@ -59,10 +59,12 @@ def compile_program(text: str, file: str, *, limits: Limits = Limits(),
 
 
 def compile_to_cpp(text: str, file: str, *, limits: Limits = Limits(),
-                   max_errors: int = DEFAULT_MAX_ERRORS, cell_index: str = "auto") -> Tuple[str, Compiled]:
-    """Source text -> C++ solver source (`cell_index`: auto, dense or hashed; codegen.cell_index)."""
+                   max_errors: int = DEFAULT_MAX_ERRORS, cell_index: str = "auto",
+                   pairs: str = codegen.DEFAULT_PAIR_LOOP) -> Tuple[str, Compiled]:
+    """Source text -> C++ solver source (`cell_index`: auto, dense or hashed; codegen.cell_index;
+    `pairs`: the default pair loop, float, double or scalar; codegen.pair_loop)."""
     compiled = compile_program(text, file, limits=limits, max_errors=max_errors)
-    return codegen.render(compiled.program, cell_index), compiled   # [Program] -> [C++ text]
+    return codegen.render(compiled.program, cell_index, pairs), compiled   # [Program] -> [C++ text]
 
 
 

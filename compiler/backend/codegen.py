@@ -14,7 +14,7 @@ from __future__ import annotations
 import hashlib
 import math
 import re
-from typing import Dict, List
+from typing import Dict, List, Tuple
 
 import jinja2
 
@@ -430,7 +430,48 @@ def cell_index(program: ir.Program, requested: str = "auto") -> str:
     return "hashed" if quantities.hashed_cell_index(program) else "dense"
 
 
-def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str, object]:
+#: The pair loops mdslc can emit (`--pairs`): SIMD lanes in float on cell-relative positions,
+#: lanes in double, or the scalar loop only. The number is the solver's MDSL_PAIRS.
+PAIR_LOOPS = {"float": 1, "double": 2, "scalar": 0}
+DEFAULT_PAIR_LOOP = "float"
+
+#: In lanes Fourtakas' hydrostatic density difference takes the Tait inverse's fifth-order series
+#: only (include/mdsl/models/EOS_Tait_Monaghan1994.hpp, density_offset), in x = g r_ij / c0^2 up to
+#: g 2h / c0^2. Below this bound the first term left out (a_6 x^6, |a_6| = 1989 for gamma = 7) is
+#: under 1e-10 of the sum; the scalar loop switches to the exact inverse beyond 5e-4.
+_TAIT_SERIES_BOUND = 2e-3
+
+
+def pair_loop(program: ir.Program, requested: str = DEFAULT_PAIR_LOOP) -> Tuple[str, str]:
+    """The pair loop the solver gets by default ("float", "double" or "scalar") and why, for its
+    header. Lanes need every chosen model's lane form (registry `lanes`) and constants known when
+    mdslc runs (no \\runtime)."""
+    if requested not in PAIR_LOOPS:
+        raise ValueError(f"unknown pair loop {requested!r}; expected one of {sorted(PAIR_LOOPS)}")
+    if requested == "scalar":
+        return "scalar", "scalar (mdslc --pairs scalar)"
+    chosen = [REGISTRY.get(m.family, m.name) for m in program.models]
+    without = [f"{m.family} {m.name}" for m in chosen if not m.lanes]
+    if without:
+        verb = "has" if len(without) == 1 else "have"
+        return "scalar", f"scalar ({', '.join(without)} {verb} no SIMD lane form yet)"
+    if program.runtime:
+        return "scalar", "scalar (a \\runtime parameter: the lanes take their constants from mdslc)"
+    names = {c.name: c.value for c in program.constants}
+    if program.model("density").name == "fourtakas2019" and program.model("eos").name == "tait":
+        g = math.sqrt(sum(float(x) ** 2 for x in names.get("gravity", ()) or ()))
+        x = g * float(names["support"]) / float(names["c0"]) ** 2
+        if x >= _TAIT_SERIES_BOUND:
+            return "scalar", (f"scalar (g 2h / c0^2 = {x:.2g} is beyond the series the lanes take for "
+                              f"Fourtakas' hydrostatic density, {_TAIT_SERIES_BOUND:g})")
+    width = "16 floats" if requested == "float" else "8 doubles"
+    return requested, (f"SIMD lanes in {requested} (MDSL_PAIRS={PAIR_LOOPS[requested]}: {width} at a time "
+                       "with AVX-512, fewer with narrower vectors), positions relative to each cell; "
+                       "-DMDSL_PAIRS=0 builds the scalar loop")
+
+
+def context(program: ir.Program, cell_index_requested: str = "auto",
+            pairs_requested: str = DEFAULT_PAIR_LOOP) -> Dict[str, object]:
     """Everything the templates need, as strings, lists and booleans."""
     if not program.constants:
         raise ValueError("codegen needs a folded program (run passes.fold_constants first)")
@@ -476,6 +517,11 @@ def context(program: ir.Program, cell_index_requested: str = "auto") -> Dict[str
         "moving_walls": _moving_walls(program),
         **_initial_fields(program),
     }
+    loop, why = pair_loop(program, pairs_requested)
+    out["lanes"] = loop != "scalar"
+    out["pairs_default"] = PAIR_LOOPS[loop]
+    out["pairs_line"] = _comment_text(why)
+    out["lanes_note"] = "models/registry.py, lanes"
     if program.motions:
         out["headers"] = out["headers"] + ["mdsl/wall_motion.hpp"]
     if program.runtime:
@@ -616,9 +662,9 @@ def environment() -> jinja2.Environment:
 FINGERPRINT_PLACEHOLDER = "@MDSL_FINGERPRINT@"
 
 
-def render(program: ir.Program, cell_index_requested: str = "auto") -> str:
+def render(program: ir.Program, cell_index_requested: str = "auto", pairs_requested: str = DEFAULT_PAIR_LOOP) -> str:
     """The whole solver as one C++ source file."""
-    text = environment().get_template("solver.cpp.j2").render(**context(program, cell_index_requested))
+    text = environment().get_template("solver.cpp.j2").render(**context(program, cell_index_requested, pairs_requested))
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
     return text.replace(FINGERPRINT_PLACEHOLDER, digest)
 

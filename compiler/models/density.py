@@ -20,6 +20,7 @@ _DIFFUSION_COEFF = Derived("diffusion_coeff", "real", "2*delta*h*c0",
 MODELS = (
     Model(
         family="density", name="continuity",
+        lanes=True,
         title="the continuity equation, no diffusion",
         paper="J. J. Monaghan (1992), Annu. Rev. Astron. Astrophys. 30:543-574, eq. (2.8)",
         header=_CONTINUITY_HEADER,
@@ -27,6 +28,7 @@ MODELS = (
     ),
     Model(
         family="density", name="molteni2009", aliases=("molteni",),
+        lanes=True,
         title="continuity with the density diffusion of Molteni & Colagrossi, between fluid particles",
         paper="D. Molteni & A. Colagrossi (2009), Comput. Phys. Commun. 180:861-872, eq. (7)",
         header="mdsl/models/DensityDiffusion_Molteni2009.hpp",
@@ -40,6 +42,7 @@ MODELS = (
     ),
     Model(
         family="density", name="fourtakas2019", aliases=("fourtakas",),
+        lanes=True,
         title="continuity with Molteni & Colagrossi's diffusion of the dynamic density only (the "
               "hydrostatic difference rho0 g z_ij removed through the equation of state), between "
               "fluid particles",
@@ -93,6 +96,7 @@ MODELS = (
     ),
     Model(
         family="density", name="summation",
+        lanes=True,
         title="the density summed from the positions, rho_i = sum_j m_j W_ij over every "
               "neighbour, own particle included (the seed's); wall particles likewise, kept at or "
               "above rho0",

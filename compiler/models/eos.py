@@ -62,6 +62,7 @@ _BACKGROUND = Param("background_pressure", "Pa", 0.0, "nonnegative",
 MODELS = (
     Model(
         family="eos", name="tait",
+        lanes=True,
         title="Tait: p = B((rho/rho0)^gamma - 1), B = rho0 c0^2/gamma",
         paper="J. J. Monaghan (1994), J. Comput. Phys. 110:399-406, after G. K. Batchelor (1967)",
         header="mdsl/models/EOS_Tait_Monaghan1994.hpp",
@@ -98,6 +99,7 @@ MODELS = (
     ),
     Model(
         family="eos", name="linear",
+        lanes=True,
         title="linear: p = c0^2 (rho - rho0), for internal low-Reynolds-number flows",
         paper="J. P. Morris, P. J. Fox & Y. Zhu (1997), J. Comput. Phys. 136:214-226",
         header="mdsl/models/EOS_Linear_Morris1997.hpp",

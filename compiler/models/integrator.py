@@ -6,6 +6,7 @@ from .registry import Model, Param, Piece
 MODELS = (
     Model(
         family="integrator", name="position_verlet",
+        lanes=True,
         title="drift-kick-drift position Verlet with the density drifted like the positions: "
               "neutral, second order, each rate once per step",
         paper="M. Tuckerman, B. J. Berne & G. J. Martyna (1992), J. Chem. Phys. 97:1990-2001",
@@ -15,6 +16,7 @@ MODELS = (
     ),
     Model(
         family="integrator", name="leapfrog", aliases=("velocity_verlet",),
+        lanes=True,
         title="kick-drift-kick leapfrog (velocity Verlet) with the density drifted like the "
               "positions (its rate at both ends of the drift): neutral, second order, three sweeps "
               "over the pairs per step",
@@ -25,6 +27,7 @@ MODELS = (
     ),
     Model(
         family="integrator", name="symplectic",
+        lanes=True,
         title="the symplectic position-Verlet scheme of DualSPHysics: half-step predictor with the "
               "rates at n, rates at n+1/2, corrector with rho^{n+1} = rho^n (2-eps)/(2+eps); "
               "second order, not neutral (undamped modes grow by about (omega dt)^4/8 per step), "
@@ -37,6 +40,7 @@ MODELS = (
     ),
     Model(
         family="integrator", name="verlet",
+        lanes=True,
         title="DualSPHysics' Verlet: the two-step formula v^{n+1} = v^{n-1} + 2 dt F^n (rho "
               "likewise) with an Euler step every verlet_every steps: second order (first with "
               "verlet_every = 1, Euler's method), not neutral, one evaluation of the rates per step",
@@ -51,6 +55,7 @@ MODELS = (
     ),
     Model(
         family="integrator", name="predictor_corrector",
+        lanes=True,
         title="Monaghan's predictor-corrector: predict the half step with the rates at n, correct it "
               "with the rates there, extrapolate to n+1 (the explicit midpoint rule): second order, "
               "not neutral (as symplectic), two evaluations of the rates per step",

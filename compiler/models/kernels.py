@@ -120,6 +120,7 @@ def _muller_runtime():
 MODELS = (
     Model(
         family="kernel", name="wendland_c2",
+        lanes=True,
         title="Wendland C2, support 2h; no pairing instability (the DualSPHysics default)",
         paper="H. Wendland (1995), Adv. Comput. Math. 4:389-396; with support 2h as in Dehnen & "
               "Aly (2012), MNRAS 425:1068",
@@ -131,6 +132,7 @@ MODELS = (
     ),
     Model(
         family="kernel", name="wendland_c4",
+        lanes=True,
         title="Wendland C4, support 2h; smoother than C2, for more neighbours (h/dx above 1.5)",
         paper="H. Wendland (1995), Adv. Comput. Math. 4:389-396; with support 2h as in Dehnen & "
               "Aly (2012), MNRAS 425:1068, Table 1",

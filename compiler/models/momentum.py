@@ -6,6 +6,7 @@ from .registry import Model, Piece
 MODELS = (
     Model(
         family="momentum", name="symmetric",
+        lanes=True,
         title="the symmetric pressure gradient, p_i/rho_i^2 + p_j/rho_j^2 (conserves momentum)",
         paper="J. J. Monaghan (1992), Annu. Rev. Astron. Astrophys. 30:543-574, eq. (3.3)",
         header="mdsl/models/Pressure_Monaghan1992.hpp",

@@ -212,6 +212,12 @@ class Model:
     # sweep take instead of the wall model's `wall_terms` (so dynamic boundary particles get
     # their density the way the fluid does).
     wall_terms_instead: Tuple[str, ...] = ()
+    # Whether its pair terms (a kernel: W, F and L) are written in the lane arithmetic of
+    # include/mdsl/lane_math.hpp, each term with F, W, L or mu as a factor (the SIMD sweep masks a
+    # pair by zeroing them), with no fields and no gathers; a model without pair terms (an
+    # integrator, a time-step rule) has nothing to write and says True. mdslc puts a scene's pairs
+    # in SIMD lanes only where every chosen model says True (backend/codegen.py, _pair_loop).
+    lanes: bool = False
     # Integrators: whether the scheme keeps the amplitude of undamped acoustic modes (measured by
     # tests/python/test_integrators.py on a still tank without viscosity or diffusion).
     neutral: bool = False

@@ -6,6 +6,7 @@ from .registry import Model, Param, Piece
 MODELS = (
     Model(
         family="timestep", name="cfl",
+        lanes=True,
         title="variable step: CFL times the force and acoustic limits, and the viscous limit",
         paper="J. J. Monaghan & A. Kos (1999), J. Waterway, Port, Coastal, Ocean Eng. 125:145-154",
         header="mdsl/models/TimeStep_MonaghanKos1999.hpp",
@@ -14,6 +15,7 @@ MODELS = (
     ),
     Model(
         family="timestep", name="fixed",
+        lanes=True,
         title="fixed step dt; the CFL limits are still measured, a step past them is counted and "
               "reported (summary, --stats), and mdslc warns when dt exceeds the scene's estimate",
         paper="R. Courant, K. Friedrichs & H. Lewy (1928), Math. Ann. 100:32-74",

@@ -22,6 +22,7 @@ _VISCOUS = (
 MODELS = (
     Model(
         family="viscosity", name="artificial",
+        lanes=True,
         title="artificial viscosity, for approaching pairs, beta = 0",
         paper="J. J. Monaghan (1992), Annu. Rev. Astron. Astrophys. 30:543-574, eq. (4.1)",
         header="mdsl/models/ArtificialViscosity_Monaghan1992.hpp",
@@ -33,6 +34,7 @@ MODELS = (
     ),
     Model(
         family="viscosity", name="laminar",
+        lanes=True,
         title="laminar viscosity with the fluid's dynamic viscosity mu (\\viscosity)",
         paper="J. P. Morris, P. J. Fox & Y. Zhu (1997), J. Comput. Phys. 136:214-226, eq. (8)",
         header="mdsl/models/Viscosity_Morris1997.hpp",

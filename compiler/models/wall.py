@@ -10,6 +10,7 @@ _WALL_FIXED = "the wall model is built into the sweeps when the solver is compil
 MODELS = (
     Model(
         family="wall", name="dbc",
+        lanes=True,
         title="dynamic boundary particles: continuity and the equation of state, fixed in place, "
               "density kept at or above rho0",
         paper="A. J. C. Crespo, M. Gomez-Gesteira & R. A. Dalrymple (2007), CMC 5:173-184; start "

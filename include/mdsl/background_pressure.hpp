@@ -9,6 +9,7 @@
 #pragma once
 
 #include "mdsl/config.hpp"
+#include "mdsl/lane_math.hpp"
 
 namespace mdsl {
 
@@ -23,6 +24,10 @@ struct BackgroundPressure {
     constexpr real sound_speed(real rho) const { return eos.sound_speed(rho); }
     // density(pressure(rho0) + dp) - rho0: the background shifts both pressures alike.
     real density_offset(real dp) const { return eos.density_offset(dp); }
+    template <class V, class = lanes::lanes_only<V>>
+    V density_offset(const V& dp) const {
+        return eos.density_offset(dp);
+    }
 };
 
 }  // namespace mdsl

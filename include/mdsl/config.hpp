@@ -18,6 +18,17 @@
 #endif
 
 // Pointer arguments of hot loops that never alias (lets the compiler vectorise without checks).
+// For the small functions of the SIMD lanes (lane_math.hpp), which GCC otherwise leaves as calls
+// that pass 512-bit vectors through memory.
+// MDSL_FLATTEN: a function into which everything it calls is inlined (the SIMD sweep's row loop).
+#if defined(__GNUC__)
+#define MDSL_INLINE inline __attribute__((always_inline))
+#define MDSL_FLATTEN __attribute__((flatten))
+#else
+#define MDSL_INLINE inline
+#define MDSL_FLATTEN
+#endif
+
 #ifndef MDSL_RESTRICT
 #define MDSL_RESTRICT __restrict__
 #endif
@@ -40,6 +51,8 @@ inline constexpr real no_limit = std::numeric_limits<real>::infinity();
 // Loops whose iterations vary in cost (pair loops over cells of different occupancy); chunks of
 // 64 keep the scheduling overhead small against the work of one chunk.
 #define MDSL_OMP_PARALLEL_FOR_DYNAMIC MDSL_PRAGMA(omp parallel for schedule(dynamic, 64))
+#define MDSL_OMP_PARALLEL MDSL_PRAGMA(omp parallel)
+#define MDSL_OMP_FOR_DYNAMIC MDSL_PRAGMA(omp for schedule(dynamic, 64))
 #define MDSL_OMP_PARALLEL_FOR_REDUCE_MAX(...) \
     MDSL_PRAGMA(omp parallel for schedule(static) reduction(max : __VA_ARGS__))
 #define MDSL_OMP_PARALLEL_FOR_REDUCE_SUM(var) \
@@ -52,6 +65,8 @@ inline constexpr real no_limit = std::numeric_limits<real>::infinity();
 #else
 #define MDSL_OMP_PARALLEL_FOR_STATIC
 #define MDSL_OMP_PARALLEL_FOR_DYNAMIC
+#define MDSL_OMP_PARALLEL
+#define MDSL_OMP_FOR_DYNAMIC
 #define MDSL_OMP_PARALLEL_FOR_REDUCE_MAX(...)
 #define MDSL_OMP_PARALLEL_FOR_REDUCE_SUM(var)
 #define MDSL_OMP_SIMD

@@ -7,6 +7,9 @@
 // its formula needs and adds its term. Fields no chosen model reads cost nothing: the generated
 // code is one inlined function, and the compiler drops what is never read.
 //
+// T is the type of the per-pair values: `real` in the scalar pair loop, a lane vector of several
+// pairs in the SIMD loop (include/mdsl/lanes.hpp), where `fluid_j` holds one bit per lane.
+//
 // Conventions: r_ij = r_i - r_j, v_ij = v_i - v_j, grad_i W_ij = F r_ij (F = W'(r)/r <= 0). W, F
 // and L come from the scene's kernel (for the Mueller et al. 2003 set: Poly6, the Spiky gradient
 // and the viscosity kernel's Laplacian). The per-pair values a model reads beyond F (W, L) are
@@ -17,39 +20,43 @@
 #include <cstdint>
 
 #include "mdsl/config.hpp"
+#include "mdsl/lane_math.hpp"
 
 namespace mdsl {
 
-template <int Dim>
+template <int Dim, class T = real>
 struct Pair {
-    std::uint32_t i, j;         // particle indices (in the current, cell-sorted order)
-    std::array<real, Dim> rij;  // r_i - r_j
-    std::array<real, Dim> vij;  // v_i - v_j
-    real r2;                    // |r_ij|^2, below the support radius squared
-    real r;                     // |r_ij|
-    real W;                     // kernel value W(r) (filled only where a chosen model reads it)
-    real F;                     // kernel gradient factor: grad_i W_ij = F r_ij
-    real L = 0;                 // kernel Laplacian W'' + (Dim-1) W'/r (filled only where a chosen
+    using value_type = T;
+    std::uint32_t i, j;         // particle indices (in the current, cell-sorted order; j is 0 in lanes)
+    std::array<T, Dim> rij;     // r_i - r_j
+    std::array<T, Dim> vij;     // v_i - v_j
+    T r2;                       // |r_ij|^2, below the support radius squared
+    T r;                        // |r_ij|
+    T W;                        // kernel value W(r) (filled only where a chosen model reads it)
+    T F;                        // kernel gradient factor: grad_i W_ij = F r_ij
+    T L = 0;                    // kernel Laplacian W'' + (Dim-1) W'/r (filled only where a chosen
                                 // model reads it)
-    real vdotr;                 // v_ij . r_ij
-    real mu;                    // Monaghan's mu_ij = h v_ij . r_ij / (r^2 + eta^2)
-    bool fluid_j;               // j is a fluid particle (else a wall particle)
+    T vdotr;                    // v_ij . r_ij
+    T mu;                       // Monaghan's mu_ij = h v_ij . r_ij / (r^2 + eta^2)
+    lanes::mask_t<T> fluid_j;   // j is a fluid particle (else a wall particle)
     // Per-particle values, read once per pair (i's once per row). Densities are the stored ones:
     // wall densities are kept within the wall model's bounds when they are written.
-    real rho_i, rho_j;
-    real inv_rho_i, inv_rho_j;  // 1 / rho
-    real p_rho2_i, p_rho2_j;    // p / rho^2
-    real c_i, c_j;              // sound speeds
-    real m_j;                   // mass of j
+    T rho_i, rho_j;
+    T rho_ji;                   // rho_j - rho_i (in float lanes from the staged rho - rho0, which
+                                // keeps the difference's digits)
+    T inv_rho_i, inv_rho_j;     // 1 / rho
+    T p_rho2_i, p_rho2_j;       // p / rho^2
+    T c_i, c_j;                 // sound speeds
+    T m_j;                      // mass of j
 };
 
-// What the pairs of one particle add up to.
-template <int Dim>
+// What the pairs of one particle add up to (in lanes: each lane's share, summed at the row's end).
+template <int Dim, class T = real>
 struct Rates {
-    real drho = 0;                 // d rho_i / dt
-    real rho = 0;                  // rho_i itself, for density models that sum it (not integrate it)
-    std::array<real, Dim> acc{};   // d v_i / dt
-    real approach = 0;             // max_j |mu_ij|, for the acoustic time-step limit
+    T drho = 0;                 // d rho_i / dt
+    T rho = 0;                  // rho_i itself, for density models that sum it (not integrate it)
+    std::array<T, Dim> acc{};   // d v_i / dt
+    T approach = 0;             // max_j |mu_ij|, for the acoustic time-step limit
 };
 
 }  // namespace mdsl

@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "config.hpp"
@@ -53,6 +54,18 @@ struct Particles {
     // density gradient, a strain rate, ...): `fields[k][i]`, laid out by the generated code
     // (`field_*` constants); recomputed each evaluation, like the rates.
     std::vector<std::vector<real>> fields;
+    // The per-particle values the SIMD pair sweep stages (lanes.hpp), column after column in the
+    // lanes' precision: written before each lane sweep by the generated LaneSource.
+    std::vector<float> lane_columns_float;
+    std::vector<double> lane_columns_double;
+    template <class S>
+    std::vector<S>& lane_columns() {
+        if constexpr (std::is_same_v<S, float>) {
+            return lane_columns_float;
+        } else {
+            return lane_columns_double;
+        }
+    }
 
     std::size_t size() const { return rho.size(); }
 

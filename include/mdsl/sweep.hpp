@@ -35,6 +35,49 @@ template <class Rows>
 struct wall_rows_need_fluid<Rows, std::void_t<decltype(Rows::wall_rows_need_fluid)>>
     : std::bool_constant<Rows::wall_rows_need_fluid> {};
 
+// The first row of the sweep in [begin, end), or end where the cell has none.
+template <class Rows>
+std::uint32_t first_row(std::uint32_t begin, std::uint32_t end, const Rows& rows) {
+    std::uint32_t first = begin;
+    while (first < end && !rows.wants(first)) ++first;
+    return first;
+}
+
+// A dry cell (no fluid in it or in the cells around it) of rows whose wall rows need fluid: its
+// rows all end with their empty sums, and the sweep ends them unvisited. In a closed 3D box at
+// coarse spacing most wall cells are dry. Returns whether it ended them.
+template <class Ranges, class Rows>
+bool end_dry_rows(const Ranges& ranges, std::uint32_t first, std::uint32_t end, const Rows& rows) {
+    if constexpr (wall_rows_need_fluid<Rows>::value) {
+        for (int r = 0; r < ranges.count; ++r)
+            for (std::uint32_t j = ranges.bounds[2 * r]; j < ranges.bounds[2 * r + 1]; ++j)
+                if (rows.is_fluid(j)) return false;
+        for (std::uint32_t i = first; i < end; ++i)
+            if (rows.wants(i)) rows.end(rows.begin(i), i);
+        return true;
+    } else {
+        (void)ranges, (void)first, (void)end, (void)rows;
+        return false;
+    }
+}
+
+// What a sweep does with one cell: its rows from `first` to `end` and its neighbour ranges, or
+// false where the cell has no row of the sweep or its rows were ended dry.
+template <int Dim, class Rows>
+bool open_cell(const CellGrid<Dim>& grid, std::size_t cell, const Rows& rows, std::uint32_t& first,
+               std::uint32_t& end, typename CellGrid<Dim>::Ranges& ranges) {
+    const std::uint32_t begin = grid.cell_begin(cell);
+    end = grid.cell_end(cell);
+    if (begin == end) return false;
+    // A cell none of whose particles is a row of this sweep (wall cells in the force sweep) is
+    // passed over before its neighbours are looked up.
+    first = first_row(begin, end, rows);
+    if (first == end) return false;
+    ranges = grid.neighbour_ranges(cell);
+    // A dry cell holds only wall rows whose pairs all add nothing (end_dry_rows).
+    return !end_dry_rows(ranges, first, end, rows);
+}
+
 }  // namespace detail
 
 template <int Dim, class Rows>
@@ -43,31 +86,9 @@ void sweep(const CellGrid<Dim>& grid, const std::array<const real*, std::size_t(
     const std::int64_t n_cells = static_cast<std::int64_t>(grid.n_cells());
     MDSL_OMP_PARALLEL_FOR_DYNAMIC
     for (std::int64_t cell = 0; cell < n_cells; ++cell) {
-        const std::uint32_t begin = grid.cell_begin(std::size_t(cell)), end = grid.cell_end(std::size_t(cell));
-        if (begin == end) continue;
-        // A cell none of whose particles is a row of this sweep (wall cells in the force sweep)
-        // is passed over before its neighbours are looked up.
-        std::uint32_t first = begin;
-        while (first < end && !rows.wants(first)) ++first;
-        if (first == end) continue;
-        const auto ranges = grid.neighbour_ranges(std::size_t(cell));
-        if constexpr (detail::wall_rows_need_fluid<Rows>::value) {
-            // A dry cell (no fluid in it or in the cells around it) holds only wall rows whose
-            // pairs all add nothing: they end with their empty sums, and no pair is looked at.
-            // In a closed 3D box at coarse spacing most wall cells are dry.
-            bool wet = false;
-            for (int r = 0; r < ranges.count && !wet; ++r)
-                for (std::uint32_t j = ranges.bounds[2 * r]; j < ranges.bounds[2 * r + 1]; ++j)
-                    if (rows.is_fluid(j)) {
-                        wet = true;
-                        break;
-                    }
-            if (!wet) {
-                for (std::uint32_t i = first; i < end; ++i)
-                    if (rows.wants(i)) rows.end(rows.begin(i), i);
-                continue;
-            }
-        }
+        std::uint32_t first, end;
+        typename CellGrid<Dim>::Ranges ranges;
+        if (!detail::open_cell(grid, std::size_t(cell), rows, first, end, ranges)) continue;
         // On a grid sorted along x within its cells (CellGrid::sort_cells_along_x) each range is
         // sorted by x and so are the rows of the cell: each row then looks only at the window
         // x_i - s < x_j < x_i + s of each range (s the support radius, widened by a relative 1e-6

@@ -19,6 +19,7 @@ set(MDSL_TEST_SOURCES
   test_integrators.cpp
   test_solver_support.cpp
   test_sweep.cpp
+  test_sweep_lanes.cpp
   test_periodic.cpp
   test_threads.cpp
   test_output_paths.cpp

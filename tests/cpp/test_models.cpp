@@ -129,16 +129,16 @@ TEST_CASE("Molteni & Colagrossi (2009) diffusion approximates delta h c0 times t
     const double k = 50;  // rho = rho0 + k x^2: Laplacian 2k
     const double rate = lattice_sum([&](double rx, double, double r2, double F) {
         const double rho_j = rho0 + k * rx * rx;
-        return double(diffusion.rate(real(rho0), real(rho_j), real(volume), real(F), real(r2)));
+        return double(diffusion.rate(real(real(rho_j) - real(rho0)), real(volume), real(F), real(r2)));
     });
     CHECK(rate == Approx(delta * h * c0 * 2 * k).epsilon(0.05));
     // A linear density field (a hydrostatic column, far from its surface) is left alone.
     const double linear = lattice_sum([&](double, double ry, double r2, double F) {
-        return double(diffusion.rate(real(rho0), real(rho0 - 3 * ry), real(volume), real(F), real(r2)));
+        return double(diffusion.rate(real(real(rho0 - 3 * ry) - real(rho0)), real(volume), real(F), real(r2)));
     });
     CHECK(std::abs(linear) < 1e-9);
     // Sign: a denser neighbour raises rho_i.
-    CHECK(diffusion.rate(real(rho0), real(rho0 + 1), real(volume), real(-1), real(dx * dx)) > 0);
+    CHECK(diffusion.rate(real(1), real(volume), real(-1), real(dx * dx)) > 0);
 }
 
 TEST_CASE("Monaghan (1992) mu_ij: the pair approach rate the solver's pair loop computes", "[models]") {
@@ -192,6 +192,7 @@ TEST_CASE("models' pair terms add their formulas through the pair context", "[mo
     p.mu = mdsl::PairApproachMonaghan1992{real(h), eta2}.mu(p.vdotr, p.r2);
     p.fluid_j = true;
     p.rho_i = real(1002), p.rho_j = real(998);
+    p.rho_ji = p.rho_j - p.rho_i;
     p.inv_rho_i = real(1) / p.rho_i, p.inv_rho_j = real(1) / p.rho_j;
     p.p_rho2_i = real(0.3), p.p_rho2_j = real(0.2);
     p.c_i = real(40), p.c_j = real(41);
@@ -206,7 +207,7 @@ TEST_CASE("models' pair terms add their formulas through the pair context", "[mo
     const mdsl::DensityDiffusionMolteni2009 diffusion{real(0.5), eta2};
     mdsl::Rates<2> d;
     diffusion.pair(p, d);
-    CHECK(double(d.drho) == Approx(double(diffusion.rate(p.rho_i, p.rho_j, p.m_j * p.inv_rho_j, p.F, p.r2))).epsilon(tol));
+    CHECK(double(d.drho) == Approx(double(diffusion.rate(p.rho_ji, p.m_j * p.inv_rho_j, p.F, p.r2))).epsilon(tol));
     p.fluid_j = false;  // a wall neighbour: no diffusion
     mdsl::Rates<2> w;
     diffusion.pair(p, w);
@@ -275,6 +276,7 @@ Lattice lattice_pairs(const double (&A)[2][2], double rho0) {
                 p.F = kernel.F(p.r);
                 p.fluid_j = true;
                 p.rho_i = p.rho_j = real(rho0);
+                p.rho_ji = 0;
                 p.inv_rho_i = p.inv_rho_j = real(1 / rho0);
                 p.m_j = real(rho0 * dx * dx);
                 out.pairs.push_back(p);

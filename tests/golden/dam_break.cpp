@@ -23,6 +23,7 @@
 //   - dbc: A. J. C. Crespo, M. Gomez-Gesteira & R. A. Dalrymple (2007), CMC 5:173-184; start balanced as Adami, Hu & Adams (2012), J. Comput. Phys. 231:7057, eq. (27)
 //   - position_verlet: M. Tuckerman, B. J. Berne & G. J. Martyna (1992), J. Chem. Phys. 97:1990-2001
 //   - cfl: J. J. Monaghan & A. Kos (1999), J. Waterway, Port, Coastal, Ocean Eng. 125:145-154
+// Pair loop: SIMD lanes in float (MDSL_PAIRS=1: 16 floats at a time with AVX-512, fewer with narrower vectors), positions relative to each cell; -DMDSL_PAIRS=0 builds the scalar loop
 // Counted by mdslc from the lattice rules:
 //   particles: 12 800 fluid + at most 2 916 wall (3 walls, 3 layers; where walls meet, particles closer than dx/2 are merged)
 //   neighbour grid: 127 x 188 = 23 876 cells of side 0.0325 m (the kernel support) or a little more
@@ -47,6 +48,19 @@
 #include <mdsl/wall_penetration.hpp>
 #include <mdsl/solver_support.hpp>
 #include <mdsl/run_hooks.hpp>
+// The pair loop (include/mdsl/lanes.hpp): 1 SIMD lanes in float on cell-relative positions,
+// 2 lanes in double, 0 the scalar loop; -DMDSL_PAIRS=N when compiling overrides mdslc's choice.
+#ifndef MDSL_PAIRS
+#if __has_include(<experimental/simd>)
+#define MDSL_PAIRS 1
+#else
+#define MDSL_PAIRS 0  // this standard library has no <experimental/simd>: the scalar loop
+#endif
+#endif
+#if MDSL_PAIRS
+#include <mdsl/lanes.hpp>
+#endif
+#include <type_traits>
 
 #include <algorithm>
 #include <array>
@@ -256,6 +270,7 @@ struct PairSource {
         p.fluid_j = kind[j] == fluid;
         p.rho_i = rho[i];
         p.rho_j = rho[j];
+        p.rho_ji = rho[j] - rho[i];
         p.inv_rho_i = inv_rho[i];
         p.inv_rho_j = inv_rho[j];
         p.p_rho2_i = p_rho2[i];
@@ -341,6 +356,211 @@ struct RateRows {
     }
 };
 
+// --- The same rows in SIMD lanes (include/mdsl/lanes.hpp) ----------------------------------------
+// Every model of this scene has a lane form (models/registry.py, lanes), so its pairs may run W at a time:
+// each cell's candidates are staged once in LaneScalar columns, positions relative to the cell,
+// and each row sweeps them with one unmasked loop. MDSL_PAIRS, when the solver is compiled:
+// 1 float lanes, 2 double lanes, 0 the scalar rows above (mdslc --pairs sets the default).
+#if MDSL_PAIRS
+using LaneScalar = std::conditional_t<MDSL_PAIRS == 2, double, float>;
+using Lane = mdsl::lanes::vector<LaneScalar>;
+using LaneMask = Lane::mask_type;
+
+// What a candidate brings to its pairs, written once per evaluation for every particle (columns
+// of LaneScalar in particles.lane_columns) and staged per cell from there: its velocity,
+// rho - rho0 (which keeps the digits of density differences in float), 1/rho, p/rho^2, its sound
+// speed and whether it is fluid. And the pair context of a row with W candidates.
+struct LaneSource {
+    const PairSource& source;
+    static constexpr int columns = dim + 5;
+    static constexpr int vel = 0, rho_dev = dim, inv_rho = dim + 1, p_rho2 = dim + 2, sound = dim + 3,
+                         is_fluid = dim + 4;
+    std::array<const LaneScalar*, columns> column{};
+
+    LaneSource(const PairSource& s, Particles& particles) : source(s) {
+        const std::size_t n = particles.size();
+        std::vector<LaneScalar>& store = particles.lane_columns<LaneScalar>();
+        if (store.size() < n * columns) store.resize(n * columns);
+        std::array<LaneScalar*, columns> out;
+        for (int c = 0; c < columns; ++c) out[c] = store.data() + std::size_t(c) * n, column[c] = out[c];
+        const std::int64_t count = static_cast<std::int64_t>(n);
+        MDSL_OMP_PARALLEL_FOR_STATIC
+        for (std::int64_t j = 0; j < count; ++j) {
+            for (int d = 0; d < dim; ++d) out[vel + d][j] = LaneScalar(s.vel[d][j]);
+            out[rho_dev][j] = LaneScalar(s.rho[j] - rho0);
+            out[inv_rho][j] = LaneScalar(s.inv_rho[j]);
+            out[p_rho2][j] = LaneScalar(s.p_rho2[j]);
+            out[sound][j] = LaneScalar(s.sound[j]);
+            out[is_fluid][j] = s.kind[j] == fluid ? LaneScalar(1) : LaneScalar(0);
+        }
+    }
+
+    // Row i's values (broadcast to every lane where the pair context is built).
+    struct Row {
+        std::array<LaneScalar, dim> vel;
+        LaneScalar rho_dev, rho, inv_rho, p_rho2, sound;
+        bool fluid;
+    };
+    Row row(std::uint32_t i) const {
+        Row a;
+        for (int d = 0; d < dim; ++d) a.vel[d] = column[vel + d][i];
+        a.rho_dev = column[rho_dev][i];
+        a.rho = LaneScalar(source.rho[i]);
+        a.inv_rho = column[inv_rho][i];
+        a.p_rho2 = column[p_rho2][i];
+        a.sound = column[sound][i];
+        a.fluid = source.kind[i] == fluid;
+        return a;
+    }
+
+    MDSL_INLINE LaneMask fluid_j(const LaneScalar* const* col, std::size_t k) const {
+        return mdsl::lanes::load<Lane>(col[is_fluid], k) > Lane(LaneScalar(0.5));
+    }
+
+    // The pair context of row `a` with the candidates in slots k .. k+W-1; the lanes that `on`
+    // leaves out (outside the support, padding, a pair the rows skip) get F = W = L = mu = 0.
+    MDSL_INLINE mdsl::Pair<dim, Lane> pair(const Row& a, const LaneScalar* const* col, std::size_t k,
+                               const std::array<Lane, dim>& rij, const Lane& r2, const LaneMask& on) const {
+        using mdsl::lanes::load;
+        using mdsl::lanes::select;
+        mdsl::Pair<dim, Lane> p;
+        p.i = p.j = 0;
+        p.rij = rij;
+        p.r2 = r2;
+        p.r = mdsl::lanes::sqrt(r2);
+        p.W = Lane(0);
+        p.F = select(on, kernel.F(p.r), Lane(0));  // grad_i W_ij = F r_ij
+        p.vdotr = 0;
+        for (int d = 0; d < dim; ++d) {
+            p.vij[d] = Lane(a.vel[d]) - load<Lane>(col[vel + d], k);
+            p.vdotr += p.vij[d] * rij[d];
+        }
+        p.mu = select(on, pair_approach.mu(p.vdotr, r2), Lane(0));
+        p.fluid_j = fluid_j(col, k);
+        const Lane rho_dev_j = load<Lane>(col[rho_dev], k);
+        p.rho_i = Lane(a.rho);
+        p.rho_j = rho_dev_j + mdsl::lanes::lit<Lane>(rho0);
+        p.rho_ji = rho_dev_j - Lane(a.rho_dev);
+        p.inv_rho_i = Lane(a.inv_rho);
+        p.inv_rho_j = load<Lane>(col[inv_rho], k);
+        p.p_rho2_i = Lane(a.p_rho2);
+        p.p_rho2_j = load<Lane>(col[p_rho2], k);
+        p.c_i = Lane(a.sound);
+        p.c_j = load<Lane>(col[sound], k);
+        p.m_j = mdsl::lanes::lit<Lane>(mass);
+        return p;
+    }
+};
+
+// DensityRows in lanes.
+struct DensityLanes {
+    LaneSource source;
+    real* drho;
+    static constexpr int columns = LaneSource::columns;
+    struct State {
+        LaneSource::Row row;
+        mdsl::Rates<dim, Lane> rates;
+    };
+    static constexpr bool wall_rows_need_fluid = true;
+    bool is_fluid(std::uint32_t j) const { return source.source.kind[j] == fluid; }
+    // A dry cell's rows end unvisited: begin/end as the scalar rows', with their empty sums.
+    State begin(std::uint32_t i) const { return lane_begin(i); }
+    void end(const State& state, std::uint32_t i) const { lane_end(state, i); }
+    bool wants(std::uint32_t) const { return true; }
+    const LaneScalar* column(int c) const { return source.column[c]; }
+    State lane_begin(std::uint32_t i) const {
+        State state;
+        state.row = source.row(i);
+        state.rates = mdsl::Rates<dim, Lane>{};
+        return state;
+    }
+    MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
+                   const Lane& r2, const LaneMask& in) const {
+        // A wall row's terms come from its fluid neighbours only.
+        const LaneMask on = state.row.fluid ? in : LaneMask(in && source.fluid_j(col, k));
+        const mdsl::Pair<dim, Lane> p = source.pair(state.row, col, k, rij, r2, on);
+        mdsl::Rates<dim, Lane>& s = state.rates;
+        if (state.row.fluid) {
+            continuity.pair(p, s);
+            density_diffusion.pair(p, s, eos);
+        } else {
+            continuity.pair(p, s);
+        }
+    }
+    void lane_end(const State& state, std::uint32_t i) const { drho[i] = real(mdsl::lanes::sum(state.rates.drho)); }
+};
+
+// ForceRows in lanes.
+struct ForceLanes {
+    LaneSource source;
+    std::array<real*, dim> acc;
+    real* approach;
+    static constexpr int columns = LaneSource::columns;
+    struct State {
+        LaneSource::Row row;
+        mdsl::Rates<dim, Lane> rates;
+    };
+    bool wants(std::uint32_t i) const { return source.source.kind[i] == fluid; }
+    const LaneScalar* column(int c) const { return source.column[c]; }
+    State lane_begin(std::uint32_t i) const {
+        State state;
+        state.row = source.row(i);
+        state.rates = mdsl::Rates<dim, Lane>{};
+        return state;
+    }
+    MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
+                   const Lane& r2, const LaneMask& in) const {
+        add(state.row, state.rates, col, k, rij, r2, in);
+    }
+    void lane_end(const State& state, std::uint32_t i) const { finish(state.rates, i); }
+    // The terms of row `a`'s pairs with slots k .. k+W-1 into s, and row i's sums written.
+    MDSL_INLINE void add(const LaneSource::Row& a, mdsl::Rates<dim, Lane>& s, const LaneScalar* const* col, std::size_t k,
+             const std::array<Lane, dim>& rij, const Lane& r2, const LaneMask& in) const {
+        const mdsl::Pair<dim, Lane> p = source.pair(a, col, k, rij, r2, in);
+        s.approach = mdsl::lanes::max(s.approach, mdsl::lanes::abs(p.mu));
+        pressure_gradient.pair(p, s);
+        artificial_viscosity.pair(p, s);
+    }
+    void finish(const mdsl::Rates<dim, Lane>& s, std::uint32_t i) const {
+        for (int d = 0; d < dim; ++d)
+            acc[d][i] = real(mdsl::lanes::sum(s.acc[d])) + gravity[d];
+        approach[i] = real(mdsl::lanes::hmax(s.approach));
+    }
+};
+
+// RateRows in lanes: both at one state, one pass over the pairs.
+struct RateLanes {
+    DensityLanes density;
+    ForceLanes forces;
+    static constexpr int columns = LaneSource::columns;
+    static constexpr bool wall_rows_need_fluid = true;
+    bool is_fluid(std::uint32_t j) const { return density.is_fluid(j); }
+    struct State {
+        DensityLanes::State density;
+        mdsl::Rates<dim, Lane> forces;
+    };
+    bool wants(std::uint32_t) const { return true; }
+    const LaneScalar* column(int c) const { return density.column(c); }
+    State lane_begin(std::uint32_t i) const {
+        State state;
+        state.density = density.lane_begin(i);
+        state.forces = mdsl::Rates<dim, Lane>{};
+        return state;
+    }
+    State begin(std::uint32_t i) const { return lane_begin(i); }
+    void end(const State& state, std::uint32_t i) const { lane_end(state, i); }
+    MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
+                   const Lane& r2, const LaneMask& in) const {
+        density.lane_pair(state.density, col, k, rij, r2, in);
+        if (state.density.row.fluid) forces.add(state.density.row, state.forces, col, k, rij, r2, in);
+    }
+    void lane_end(const State& state, std::uint32_t i) const {
+        density.lane_end(state.density, i);
+        if (state.density.row.fluid) forces.finish(state.forces, i);
+    }
+};
+#endif  // MDSL_PAIRS
+
 // Rows of a model's gather sweep (its fields, before the sweep that reads them): fluid rows.
 template <class Model>
 struct GatherRows {
@@ -365,7 +585,11 @@ void gather(const Grid& grid, Particles& particles, const PairSource& source, co
 void compute_density(const Grid& grid, Particles& particles) {
     update_pressure(particles);  // the density terms read rho and 1/rho (diffusion: volumes)
     const PairSource source(particles);
+#if MDSL_PAIRS
+    mdsl::sweep_lanes<dim, Lane>(grid, source.pos, support2, DensityLanes{LaneSource{source, particles}, particles.drho.data()});
+#else
     mdsl::sweep(grid, source.pos, support2, DensityRows{source, particles.drho.data()});
+#endif
 }
 
 // dv/dt of every fluid particle at the current state (wall particles keep 0), and the largest
@@ -373,18 +597,31 @@ void compute_density(const Grid& grid, Particles& particles) {
 void compute_forces(const Grid& grid, Particles& particles) {
     update_pressure(particles);
     const PairSource source(particles);
+#if MDSL_PAIRS
+    ForceLanes rows{LaneSource{source, particles}, {}, particles.approach.data()};
+    for (int d = 0; d < dim; ++d) rows.acc[d] = particles.acc[d].data();
+    mdsl::sweep_lanes<dim, Lane>(grid, source.pos, support2, rows);
+#else
     ForceRows rows{source, {}, particles.approach.data()};
     for (int d = 0; d < dim; ++d) rows.acc[d] = particles.acc[d].data();
     mdsl::sweep(grid, source.pos, support2, rows);
+#endif
 }
 
 // Both at the current state, in one sweep.
 void compute_rates(const Grid& grid, Particles& particles) {
     update_pressure(particles);
     const PairSource source(particles);
+#if MDSL_PAIRS
+    const LaneSource lanes(source, particles);
+    RateLanes rows{DensityLanes{lanes, particles.drho.data()}, ForceLanes{lanes, {}, particles.approach.data()}};
+    for (int d = 0; d < dim; ++d) rows.forces.acc[d] = particles.acc[d].data();
+    mdsl::sweep_lanes<dim, Lane>(grid, source.pos, support2, rows);
+#else
     RateRows rows{DensityRows{source, particles.drho.data()}, ForceRows{source, {}, particles.approach.data()}};
     for (int d = 0; d < dim; ++d) rows.forces.acc[d] = particles.acc[d].data();
     mdsl::sweep(grid, source.pos, support2, rows);
+#endif
 }
 
 // --- Stage: integrate ----------------------------------------------------------------------------
@@ -466,7 +703,7 @@ int run_solver(int argc, char** argv, mdsl::RunHooks* hooks) {
     info.every = output_every;
     info.out_dir = "dam_break_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "3de97e52061a7cc4b8b495c84e2bb6327d281f87ec64ec30b55e893887934033",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "c4ef3412886af1ebb2d7c9c305377d5859ff667b5a3293c873dbd2af45763d65",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {

@@ -17,15 +17,17 @@ struct ArtificialViscosityMonaghan1992 {
 
     // Pi_ij for a pair with approach rate mu_ij (PairApproachMonaghan1992::mu); zero for receding
     // pairs (mu_ij >= 0).
-    real pi(real mu_ij, real c_mean, real rho_mean) const {
-        return mu_ij < real(0) ? -alpha * c_mean * mu_ij / rho_mean : real(0);
+    template <class T>
+    MDSL_INLINE T pi(const T& mu_ij, const T& c_mean, const T& rho_mean) const {
+        return lanes::select(mu_ij < T(0), -lanes::lit<T>(alpha) * c_mean * mu_ij / rho_mean, T(0));
     }
 
     // The pair's term: dv_i/dt -= m_j Pi_ij F r_ij, with the means of the pair's sound speeds and
     // densities.
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
-        const real scale = -p.m_j * pi(p.mu, real(0.5) * (p.c_i + p.c_j), real(0.5) * (p.rho_i + p.rho_j)) * p.F;
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
+        const T half = lanes::lit<T>(0.5);
+        const T scale = -p.m_j * pi(p.mu, half * (p.c_i + p.c_j), half * (p.rho_i + p.rho_j)) * p.F;
         for (int d = 0; d < Dim; ++d) out.acc[d] += scale * p.rij[d];
     }
 };

@@ -12,8 +12,8 @@
 namespace mdsl {
 
 struct ContinuityMonaghan1992 {
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
         out.drho += p.m_j * p.F * p.vdotr;
     }
 };

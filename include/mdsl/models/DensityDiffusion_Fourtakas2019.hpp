@@ -36,23 +36,23 @@ struct DensityDiffusionFourtakas2019 {
     std::array<real, Dim> gravity;  // the body acceleration (pointing down)
 
     // rho_ji^H: the density of the hydrostatic pressure difference p^H(r_j) - p^H(r_i).
-    template <class EOS>
-    real hydrostatic_difference(const std::array<real, Dim>& rij, const EOS& eos) const {
-        real g_dot_r = 0;
-        for (int d = 0; d < Dim; ++d) g_dot_r += gravity[d] * rij[d];
-        return eos.density_offset(-rho0 * g_dot_r);  // rho(p(rho0) + dp) - rho0, no pow
+    template <class EOS, class T>
+    MDSL_INLINE T hydrostatic_difference(const std::array<T, Dim>& rij, const EOS& eos) const {
+        T g_dot_r = 0;
+        for (int d = 0; d < Dim; ++d) g_dot_r += lanes::lit<T>(gravity[d]) * rij[d];
+        return eos.density_offset(T(lanes::lit<T>(-rho0) * g_dot_r));  // rho(p(rho0) + dp) - rho0, no pow
     }
 
-    real rate(real rho_ji_dynamic, real volume_j, real F, real r2) const {
-        return coeff * rho_ji_dynamic * (-F * r2 / (r2 + eta2)) * volume_j;
+    template <class T>
+    MDSL_INLINE T rate(const T& rho_ji_dynamic, const T& volume_j, const T& F, const T& r2) const {
+        return lanes::lit<T>(coeff) * rho_ji_dynamic * (-F * r2 / (r2 + lanes::lit<T>(eta2))) * volume_j;
     }
 
-    template <int D, class EOS>
-    void pair(const Pair<D>& p, Rates<D>& out, const EOS& eos) const {
+    template <int D, class T, class EOS>
+    MDSL_INLINE void pair(const Pair<D, T>& p, Rates<D, T>& out, const EOS& eos) const {
         static_assert(D == Dim, "the diffusion term is declared for the scene's dimension");
-        if (!p.fluid_j) return;
-        const real dynamic = (p.rho_j - p.rho_i) - hydrostatic_difference(p.rij, eos);
-        out.drho += rate(dynamic, p.m_j * p.inv_rho_j, p.F, p.r2);
+        const T dynamic = p.rho_ji - hydrostatic_difference(p.rij, eos);
+        out.drho += lanes::select(p.fluid_j, rate(dynamic, T(p.m_j * p.inv_rho_j), p.F, p.r2), T(0));
     }
 };
 

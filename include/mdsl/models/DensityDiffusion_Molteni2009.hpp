@@ -18,14 +18,15 @@ struct DensityDiffusionMolteni2009 {
     real coeff;  // 2 delta h c0
     real eta2;   // softening, 0.01 h^2
 
-    real rate(real rho_i, real rho_j, real volume_j, real F, real r2) const {
-        return coeff * (rho_j - rho_i) * (-F * r2 / (r2 + eta2)) * volume_j;
+    template <class T>
+    MDSL_INLINE T rate(const T& rho_ji, const T& volume_j, const T& F, const T& r2) const {
+        return lanes::lit<T>(coeff) * rho_ji * (-F * r2 / (r2 + lanes::lit<T>(eta2))) * volume_j;
     }
 
     // Between fluid particles only: a wall particle's density is the wall model's business.
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
-        if (p.fluid_j) out.drho += rate(p.rho_i, p.rho_j, p.m_j * p.inv_rho_j, p.F, p.r2);
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
+        out.drho += lanes::select(p.fluid_j, rate(p.rho_ji, T(p.m_j * p.inv_rho_j), p.F, p.r2), T(0));
     }
 };
 

@@ -24,8 +24,8 @@
 namespace mdsl {
 
 struct DensitySummationMonaghan1992 {
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
         out.rho += p.m_j * p.W;
     }
 };

@@ -12,6 +12,7 @@
 
 #include "mdsl/background_pressure.hpp"
 #include "mdsl/config.hpp"
+#include "mdsl/lane_math.hpp"
 
 namespace mdsl {
 
@@ -29,6 +30,10 @@ struct LinearEOSMorris1997 {
 
     // density(pressure(rho0) + dp) - rho0: exact, dp / c0^2.
     constexpr real density_offset(real dp) const { return dp / c0_squared; }
+    template <class V, class = lanes::lanes_only<V>>
+    MDSL_INLINE V density_offset(const V& dp) const {
+        return dp / lanes::lit<V>(c0_squared);
+    }
 
     real rho0;        // rest density [kg/m^3]
     real c0;          // sound speed [m/s]

@@ -18,9 +18,11 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "mdsl/background_pressure.hpp"
 #include "mdsl/config.hpp"
+#include "mdsl/lane_math.hpp"
 
 namespace mdsl {
 
@@ -68,11 +70,23 @@ struct TaitEOS {
     // the sixth-order term is ~2e-17 of the first (1e-13 at 5e-4); beyond |x| = 5e-4 (a low c0) it takes the
     // exact inverse. Density diffusion with the hydrostatic part removed (Fourtakas et al. 2019)
     // calls it once per pair: a pow there cost 1.7x the Molteni term's time on the demo.
-    real density_offset(real dp) const {
-        const real x = dp * inv_rho0_c0_squared_;
-        if (std::abs(x) > real(5e-4)) return density(dp) - rho0;
-        return rho0 * x * (real(1) + x * (a_[0] + x * (a_[1] + x * (a_[2] + x * a_[3]))));
+    // In SIMD lanes (a lane vector) only the series is taken: mdslc puts a scene's pairs in lanes
+    // only where g 2h/c0^2 is below 2e-3 (compiler/backend/codegen.py, _TAIT_SERIES_BOUND).
+    real density_offset(real dp) const { return density_offset_of(dp); }
+    template <class V, class = lanes::lanes_only<V>>
+    MDSL_INLINE V density_offset(const V& dp) const {
+        return density_offset_of(dp);
     }
+    template <class T>
+    MDSL_INLINE T density_offset_of(const T& dp) const {
+        using lanes::lit;
+        const T x = dp * lit<T>(inv_rho0_c0_squared_);
+        if constexpr (std::is_same_v<T, real>) {
+            if (std::abs(x) > real(series_bound)) return density(dp) - rho0;
+        }
+        return lit<T>(rho0) * x * (T(1) + x * (lit<T>(a_[0]) + x * (lit<T>(a_[1]) + x * (lit<T>(a_[2]) + x * lit<T>(a_[3])))));
+    }
+    static constexpr double series_bound = 5e-4;  // |dp/(rho0 c0^2)| up to which the series is taken
 
     // c = c0 (rho/rho0)^((gamma-1)/2): a product for odd gamma, one square root more for even.
     constexpr real sound_speed(real rho) const {

@@ -20,11 +20,12 @@
 #pragma once
 
 #include "mdsl/config.hpp"
+#include "mdsl/lane_math.hpp"
 
 namespace mdsl {
 
 template <int Dim>
-struct WendlandC2 {
+struct WendlandC2 : lanes::KernelOfLanes<WendlandC2<Dim>> {
     static_assert(Dim == 2 || Dim == 3, "WendlandC2 is normalised for 2D and 3D only");
 
     static constexpr const char* name = "wendland_c2";
@@ -44,25 +45,31 @@ struct WendlandC2 {
     constexpr real support() const { return real(2) * h_; }
 
     // Kernel value; 0 for r >= 2h (the clamp makes t = 0 there, no branch).
-    constexpr real W(real r) const {
-        const real q = r * inv_h_;
-        const real t = clamp0(real(1) - real(0.5) * q);
-        const real t2 = t * t;
-        return alpha_ * t2 * t2 * (real(2) * q + real(1));
+    template <class T>
+    MDSL_INLINE constexpr T W_of(const T& r) const {
+        using lanes::lit;
+        const T q = r * lit<T>(inv_h_);
+        const T t = clamp0(T(1) - lit<T>(0.5) * q);
+        const T t2 = t * t;
+        return lit<T>(alpha_) * t2 * t2 * (T(2) * q + T(1));
     }
 
     // F(r) with grad_i W_ij = F(r_ij) (x_i - x_j); F <= 0, F(0) = -5 alpha / h^2.
-    constexpr real F(real r) const {
-        const real t = clamp0(real(1) - real(0.5) * r * inv_h_);
-        return f_coef_ * t * t * t;
+    template <class T>
+    MDSL_INLINE constexpr T F_of(const T& r) const {
+        using lanes::lit;
+        const T t = clamp0(T(1) - lit<T>(0.5) * r * lit<T>(inv_h_));
+        return lit<T>(f_coef_) * t * t * t;
     }
 
     // L = W'' + (D-1) F. With t = 1 - q/2: W'' = -5 alpha/h^2 t^2 (1 - 2q), so
     // L = -5 alpha/h^2 t^2 (1 - 2q + (D-1) t); L(0) = D F(0).
-    constexpr real L(real r) const {
-        const real q = r * inv_h_;
-        const real t = clamp0(real(1) - real(0.5) * q);
-        return f_coef_ * t * t * (real(1) - real(2) * q + real(Dim - 1) * t);
+    template <class T>
+    MDSL_INLINE constexpr T L_of(const T& r) const {
+        using lanes::lit;
+        const T q = r * lit<T>(inv_h_);
+        const T t = clamp0(T(1) - lit<T>(0.5) * q);
+        return lit<T>(f_coef_) * t * t * (T(1) - T(2) * q + T(Dim - 1) * t);
     }
 
 private:
@@ -72,14 +79,17 @@ private:
         return Dim == 2 ? real(7) / (real(4) * pi * h * h)
                         : real(21) / (real(16) * pi * h * h * h);
     }
-    // max(x, 0) as a select the compiler turns into maxsd/maxpd.
-    static constexpr real clamp0(real x) { return x > real(0) ? x : real(0); }
+    // max(x, 0) as a select the compiler turns into maxsd/maxpd (per lane in SIMD lanes).
+    template <class T>
+    MDSL_INLINE static constexpr T clamp0(const T& x) {
+        return lanes::max(x, T(0));
+    }
 
     real h_, inv_h_, alpha_, f_coef_;
 };
 
 template <int Dim>
-struct WendlandC4 {
+struct WendlandC4 : lanes::KernelOfLanes<WendlandC4<Dim>> {
     static_assert(Dim == 2 || Dim == 3, "WendlandC4 is normalised for 2D and 3D only");
 
     static constexpr const char* name = "wendland_c4";
@@ -98,29 +108,35 @@ struct WendlandC4 {
     constexpr real support() const { return real(2) * h_; }
 
     // W = alpha t^6 (1 + 3q + 35/12 q^2), t = max(1 - q/2, 0).
-    constexpr real W(real r) const {
-        const real q = r * inv_h_;
-        const real t = clamp0(real(1) - real(0.5) * q);
-        const real t2 = t * t;
-        return alpha_ * t2 * t2 * t2 * (real(1) + real(3) * q + real(35) / real(12) * q * q);
+    template <class T>
+    MDSL_INLINE constexpr T W_of(const T& r) const {
+        using lanes::lit;
+        const T q = r * lit<T>(inv_h_);
+        const T t = clamp0(T(1) - lit<T>(0.5) * q);
+        const T t2 = t * t;
+        return lit<T>(alpha_) * t2 * t2 * t2 * (T(1) + T(3) * q + lit<T>(real(35) / real(12)) * q * q);
     }
 
     // F <= 0, F(0) = -14/3 alpha/h^2 (its largest magnitude: (1-s)^5 (1+5s) decreases).
-    constexpr real F(real r) const {
-        const real q = r * inv_h_;
-        const real t = clamp0(real(1) - real(0.5) * q);
-        const real t2 = t * t;
-        return f_coef_ * t2 * t2 * t * (real(1) + real(2.5) * q);
+    template <class T>
+    MDSL_INLINE constexpr T F_of(const T& r) const {
+        using lanes::lit;
+        const T q = r * lit<T>(inv_h_);
+        const T t = clamp0(T(1) - lit<T>(0.5) * q);
+        const T t2 = t * t;
+        return lit<T>(f_coef_) * t2 * t2 * t * (T(1) + lit<T>(2.5) * q);
     }
 
     // In s: d2W/ds2 = -56/3 alpha (1 - s)^4 (1 + 4s - 35 s^2), so
     // L = -14/3 alpha/h^2 t^4 (1 + 2q - 35/4 q^2 + (D-1) t (1 + 5q/2)).
-    constexpr real L(real r) const {
-        const real q = r * inv_h_;
-        const real t = clamp0(real(1) - real(0.5) * q);
-        const real t2 = t * t;
-        return f_coef_ * t2 * t2 *
-               (real(1) + real(2) * q - real(8.75) * q * q + real(Dim - 1) * t * (real(1) + real(2.5) * q));
+    template <class T>
+    MDSL_INLINE constexpr T L_of(const T& r) const {
+        using lanes::lit;
+        const T q = r * lit<T>(inv_h_);
+        const T t = clamp0(T(1) - lit<T>(0.5) * q);
+        const T t2 = t * t;
+        return lit<T>(f_coef_) * t2 * t2 *
+               (T(1) + T(2) * q - lit<T>(8.75) * q * q + T(Dim - 1) * t * (T(1) + lit<T>(2.5) * q));
     }
 
 private:
@@ -130,7 +146,10 @@ private:
         return Dim == 2 ? real(9) / (real(4) * pi * h * h)
                         : real(495) / (real(256) * pi * h * h * h);
     }
-    static constexpr real clamp0(real x) { return x > real(0) ? x : real(0); }
+    template <class T>
+    MDSL_INLINE static constexpr T clamp0(const T& x) {
+        return lanes::max(x, T(0));
+    }
 
     real h_, inv_h_, alpha_, f_coef_;
 };

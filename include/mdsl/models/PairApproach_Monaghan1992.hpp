@@ -15,6 +15,7 @@
 // Bound: r / (r^2 + eta^2) is largest at r = eta, so |mu_ij| <= h |v_ij| / (2 eta); with the
 // solver's eta^2 = 0.01 h^2 that is 5 |v_ij|.
 #include "../config.hpp"
+#include "../lane_math.hpp"
 
 namespace mdsl {
 
@@ -23,7 +24,10 @@ struct PairApproachMonaghan1992 {
     real eta2;  // softening, 0.01 h^2
 
     // mu_ij for a pair with v_ij . r_ij = vdotr and |r_ij|^2 = r2.
-    real mu(real vdotr, real r2) const { return h * vdotr / (r2 + eta2); }
+    template <class T>
+    MDSL_INLINE T mu(const T& vdotr, const T& r2) const {
+        return lanes::lit<T>(h) * vdotr / (r2 + lanes::lit<T>(eta2));
+    }
 };
 
 }  // namespace mdsl

@@ -11,9 +11,9 @@
 namespace mdsl {
 
 struct PressureGradientMonaghan1992 {
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
-        const real scale = -p.m_j * (p.p_rho2_i + p.p_rho2_j) * p.F;
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
+        const T scale = -p.m_j * (p.p_rho2_i + p.p_rho2_j) * p.F;
         for (int d = 0; d < Dim; ++d) out.acc[d] += scale * p.rij[d];
     }
 };

@@ -17,13 +17,14 @@ struct LaminarViscosityMorris1997 {
     real eta2;  // softening, 0.01 h^2
 
     // Factor s of v_ij for one pair (mass m_j, kernel factor F, distance^2 r2).
-    real factor(real mass_j, real F, real r2, real inv_rho_i, real inv_rho_j) const {
-        return real(2) * mu * mass_j * F * r2 * inv_rho_i * inv_rho_j / (r2 + eta2);
+    template <class T>
+    MDSL_INLINE T factor(const T& mass_j, const T& F, const T& r2, const T& inv_rho_i, const T& inv_rho_j) const {
+        return lanes::lit<T>(2 * mu) * mass_j * F * r2 * inv_rho_i * inv_rho_j / (r2 + lanes::lit<T>(eta2));
     }
 
-    template <int Dim>
-    void pair(const Pair<Dim>& p, Rates<Dim>& out) const {
-        const real s = factor(p.m_j, p.F, p.r2, p.inv_rho_i, p.inv_rho_j);
+    template <int Dim, class T>
+    MDSL_INLINE void pair(const Pair<Dim, T>& p, Rates<Dim, T>& out) const {
+        const T s = factor(p.m_j, p.F, p.r2, p.inv_rho_i, p.inv_rho_j);
         for (int d = 0; d < Dim; ++d) out.acc[d] += s * p.vij[d];
     }
 };
