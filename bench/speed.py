@@ -100,12 +100,13 @@ def scene_text(template: Path, dx: float, name: str) -> str:
     return text
 
 
-def build(text: str, exe: Path) -> float:
-    """Compiles the scene to a solver; returns the scene-to-binary seconds."""
+def build(text: str, exe: Path, pairs: str = "float") -> float:
+    """Compiles the scene to a solver with the given default pair loop (mdslc --pairs); returns
+    the scene-to-binary seconds."""
     scene = exe.with_suffix(".mdsl")
     scene.write_text(text)
     start = time.perf_counter()
-    r = subprocess.run([sys.executable, "-m", "mdsl", str(scene), "--emit", "exe", "-o", str(exe)],
+    r = subprocess.run([sys.executable, "-m", "mdsl", str(scene), "--emit", "exe", "--pairs", pairs, "-o", str(exe)],
                        capture_output=True, text=True)
     seconds = time.perf_counter() - start
     if r.returncode != 0:
@@ -393,8 +394,8 @@ def fmt(v, scale=1.0, digits=3):
 def table(results: dict) -> str:
     rows = ["| case | N (fluid + wall) | threads | steps | M particle-steps/s | ns / particle-step | "
             "G pairs/s | bytes/particle (above tiny run) | wall s / sim s | build s | PySPH N | "
-            "PySPH M particle-steps/s | mdsl / PySPH |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+            "PySPH M particle-steps/s | mdsl / PySPH | x baseline |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, case in results["cases"].items():
         for t, r in case["threads"].items():
             p = r.get("pysph")
@@ -404,7 +405,7 @@ def table(results: dict) -> str:
                 f"{fmt(r['bytes_per_particle'], 1, 4)} ({fmt(r.get('bytes_per_particle_above_tiny'), 1, 3)})",
                 fmt(r["wall_s_per_sim_s"], 1, 4), fmt(case["build_s"], 1, 3),
                 str(p["n"]) if p else "-", fmt(p["particle_steps_per_s"], 1e6) if p else "-",
-                fmt(r.get("ratio_vs_pysph"), 1, 3)]) + " |")
+                fmt(r.get("ratio_vs_pysph"), 1, 3), fmt(r.get("ratio_vs_baseline"), 1, 3)]) + " |")
     return "\n".join(rows)
 
 
@@ -477,6 +478,11 @@ def main(argv=None):
     ap.add_argument("--no-docs-plot", action="store_true", help="do not copy the plot to docs/")
     ap.add_argument("--replot", type=Path, metavar="JSON",
                     help="only redraw the plot and the table of an earlier run's JSON")
+    ap.add_argument("--pairs", default="float", choices=("float", "double", "scalar"),
+                    help="the pair loop of the timed solvers (mdslc --pairs; default float: SIMD lanes)")
+    ap.add_argument("--baseline", default="scalar", choices=("scalar", "double", "float", "none"),
+                    help="a second build with this pair loop, timed in the same interleaved runs: the "
+                         "table's 'x baseline' column (default scalar; none: skip it)")
     ap.add_argument("--busy", type=int, default=0, metavar="K",
                     help="run K CPU-bound processes beside the timed runs (a busy node; default 0)")
     args = ap.parse_args(argv)
@@ -557,7 +563,11 @@ def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
     for case in cases:
         exe = work / ("case_" + case.name.replace("-", "_"))
         log(f"{case.name}: building ({case.note}, dx = {case.dx} m)")
-        build_s = build(scene_text(case.template, case.dx, exe.name), exe)
+        build_s = build(scene_text(case.template, case.dx, exe.name), exe, args.pairs)
+        base_exe = None
+        if args.baseline != "none" and args.baseline != args.pairs:
+            base_exe = work / (exe.name + "_" + args.baseline)
+            build(scene_text(case.template, case.dx, exe.name), base_exe, args.baseline)
         # the start state, for the pair count and N
         snap_dir = work / (exe.name + "_start")
         rc, text, _ = run_child([str(exe), "--threads", "1", "--max-steps", "1", "--quiet", "--out", str(snap_dir),
@@ -574,7 +584,8 @@ def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
             f"{pairs['neighbours_per_fluid']:.1f} neighbours per fluid particle; {steps} steps per run")
         start_stats = json.loads((work / (exe.name + ".start.json")).read_text())
         entry = {"c0": start_stats["c0"], "dim": dim, "dx": case.dx, "h": HDX * case.dx, "note": case.note, "build_s": build_s,
-                 "pairs": pairs, "threads": {}}
+                 "pairs": pairs, "pair_loop": args.pairs, "baseline": args.baseline if base_exe else None,
+                 "threads": {}}
         use_pysph = case.pysph and pysph_python is not None
         pysph_dir = work / (exe.name + "_pysph")
         if use_pysph:
@@ -593,11 +604,16 @@ def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
         pysph_steps = steps if case.pysph == "2d" else max(10, steps // 3)
         runs = {t: [] for t in threads}
         pruns = {t: [] for t in threads}
+        bruns = {t: [] for t in threads}
         for rep in range(args.reps):
             for t in threads:
                 r = run_mdsl(exe, t, steps, work, pairs)
                 runs[t].append(r)
                 msg = f"  rep {rep + 1} threads {t}: mdsl {r['particle_steps_per_s'] / 1e6:.3g} M p-steps/s"
+                if base_exe:
+                    b = run_mdsl(base_exe, t, steps, work, pairs)
+                    bruns[t].append(b)
+                    msg += f" ({args.baseline} {b['particle_steps_per_s'] / 1e6:.3g} M)"
                 if use_pysph:
                     try:
                         p = run_pysph(pysph_python, case.pysph, case.dx, t, pysph_steps, pysph_dir)
@@ -613,6 +629,9 @@ def run_cases(cases, args, threads, work, results, tiny_rss, pysph_python, log):
         for t in threads:
             s = summarise(runs[t])
             s["bytes_per_particle_above_tiny"] = (s["peak_rss_bytes"] - tiny_rss[dim]) / s["n"]
+            if bruns[t]:
+                s["baseline"] = summarise(bruns[t])
+                s["ratio_vs_baseline"] = s["particle_steps_per_s"] / s["baseline"]["particle_steps_per_s"]
             if pruns[t]:
                 ps = summarise(pruns[t])
                 ps.update({k: pruns[t][0][k] for k in ("h_fluid", "m_fluid", "integrator", "kernel", "counts")})
