@@ -464,6 +464,11 @@ def pair_loop(program: ir.Program, requested: str = DEFAULT_PAIR_LOOP) -> Tuple[
         if x >= _TAIT_SERIES_BOUND:
             return "scalar", (f"scalar (g 2h / c0^2 = {x:.2g} is beyond the series the lanes take for "
                               f"Fourtakas' hydrostatic density, {_TAIT_SERIES_BOUND:g})")
+    not_float = [f"{m.family} {m.name}" for m in chosen if not m.lanes_float]
+    if requested == "float" and not_float:
+        return "double", (f"SIMD lanes in double (MDSL_PAIRS=2: 8 doubles at a time with AVX-512, fewer "
+                          f"with narrower vectors; {', '.join(not_float)} sums rho itself, which float "
+                          "would keep to 1e-7 only); -DMDSL_PAIRS=0 builds the scalar loop")
     width = "16 floats" if requested == "float" else "8 doubles"
     return requested, (f"SIMD lanes in {requested} (MDSL_PAIRS={PAIR_LOOPS[requested]}: {width} at a time "
                        "with AVX-512, fewer with narrower vectors), positions relative to each cell; "

@@ -97,6 +97,7 @@ MODELS = (
     Model(
         family="density", name="summation",
         lanes=True,
+        lanes_float=False,
         title="the density summed from the positions, rho_i = sum_j m_j W_ij over every "
               "neighbour, own particle included (the seed's); wall particles likewise, kept at or "
               "above rho0",

@@ -218,6 +218,10 @@ class Model:
     # integrator, a time-step rule) has nothing to write and says True. mdslc puts a scene's pairs
     # in SIMD lanes only where every chosen model says True (backend/codegen.py, _pair_loop).
     lanes: bool = False
+    # False for a model whose lane form should not run in float: the density summation's sum is
+    # rho itself, and float's 1e-7 of it is a pressure noise of 1e-7 rho0 c0^2 (a float sum of
+    # drho/dt is a rate, integrated in double). Such a scene gets double lanes for --pairs float.
+    lanes_float: bool = True
     # Integrators: whether the scheme keeps the amplitude of undamped acoustic modes (measured by
     # tests/python/test_integrators.py on a still tank without viscosity or diffusion).
     neutral: bool = False

@@ -63,18 +63,20 @@ def build_solver(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def build_scene(tmp_path_factory):
-    """build_scene(text, name) -> Solver: a scene given as text (a variant of a scene file),
-    compiled once per session and name."""
+    """build_scene(text, name, *options) -> Solver: a scene given as text (a variant of a scene
+    file), compiled once per session and name with mdslc's `options` (e.g. "--pairs", "scalar")."""
     cache = {}
     scenes = tmp_path_factory.mktemp("scene_variants")
 
-    def build(text: str, name: str) -> Solver:
+    def build(text: str, name: str, *options: str) -> Solver:
         if name not in cache:
             scene = scenes / f"{name}.mdsl"
             scene.write_text(text)
             exe = scenes / name
-            mdslc(scene, "--emit", "exe", "-o", exe, check=True)
-            cache[name] = Solver(exe)
-        return cache[name]
+            mdslc(scene, "--emit", "exe", *options, "-o", exe, check=True)
+            cache[name] = (Solver(exe), options)
+        solver, built_with = cache[name]
+        assert built_with == options, f"{name} was built with {built_with}, asked again with {options}"
+        return solver
 
     return build

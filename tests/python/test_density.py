@@ -174,6 +174,7 @@ int main() {
         p.F = kernel.F(p.r);
         p.fluid_j = kind[j] == 0;
         p.rho_i = rho[i], p.rho_j = rho[j];
+        p.rho_ji = rho[j] - rho[i];
         p.inv_rho_i = 1 / rho[i], p.inv_rho_j = 1 / rho[j];
         p.m_j = mass;
         return p;

@@ -100,4 +100,4 @@ def test_every_model_with_a_lane_form_is_written_for_lanes():
         if terms:
             assert "Pair<Dim, T>" in header or "Pair<D, T>" in header, m.name
         if m.family == "kernel":
-            assert "lanes_only" in header, m.name
+            assert "KernelOfLanes" in header, m.name   # W, F, L of a real and of a lane vector

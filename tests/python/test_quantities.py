@@ -125,7 +125,9 @@ def changes_for(text: str):
                            max_size=3)
 
 
-_CONSTEXPR = re.compile(r"constexpr (real|int|std::array<real, dim>) (\w+) = (.*?);")
+# The scene's folded constants: at namespace scope, at the start of a line (the templates' own
+# class constants, such as the SIMD rows' column numbers, are indented and not the scene's).
+_CONSTEXPR = re.compile(r"^constexpr (real|int|std::array<real, dim>) (\w+) = (.*?);", re.MULTILINE | re.ASCII)
 
 
 def constants_of(cpp: str):

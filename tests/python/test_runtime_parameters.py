@@ -94,6 +94,12 @@ def assert_same_state(a, b):
             assert np.array_equal(a[snap][key], b[snap][key]), f"{snap} {key} differs"
 
 
+#: The compiled-in builds these tests compare with bit for bit: the scalar pair loop, as a scene
+#: with \runtime parameters gets (codegen.pair_loop; tests/python/test_pair_loops.py compares the
+#: loops).
+SCALAR = ("--pairs", "scalar")
+
+
 @pytest.fixture(scope="module")
 def runtime_solver(build_scene):
     return build_scene(scene("rt_all", {"alpha": "0.02", "g": "9.81"}, VALUES), "rt_all")
@@ -102,8 +108,9 @@ def runtime_solver(build_scene):
 def test_set_equals_compiled_in(runtime_solver, build_scene, tmp_path):
     """--set alpha, delta (diffusion_coeff = 2 delta h c0), g (the gravity vector, the
     hydrostatic start, the diffusion's hydrostatic part) and cfl (the time step): the same
-    snapshots, bit for bit, as the scene with those values compiled in."""
-    compiled = build_scene(scene("rt_compiled", VALUES), "rt_compiled")
+    snapshots, bit for bit, as the scene with those values compiled in (with the scalar pair
+    loop: a scene with \\runtime parameters has no SIMD lanes, codegen.pair_loop)."""
+    compiled = build_scene(scene("rt_compiled", VALUES), "rt_compiled", *SCALAR)
     want, stats_c = run(compiled, tmp_path, "compiled")
     sets = [a for k, v in VALUES.items() for a in ("--set", f"{k}={v}")]
     got, stats_r = run(runtime_solver, tmp_path, "runtime", *sets)
@@ -126,7 +133,7 @@ def test_each_parameter_alone_matters_and_matches(runtime_solver, build_scene, t
     """One parameter at a time (the others at their defaults): equal to the scene compiled with
     it, different from the default run."""
     compiled = build_scene(scene(f"rt_only_{name}", {"alpha": "0.02", "g": "9.81", name: VALUES[name]}),
-                           f"rt_only_{name}")
+                           f"rt_only_{name}", *SCALAR)
     want, _ = run(compiled, tmp_path, "compiled")
     got, _ = run(runtime_solver, tmp_path, "runtime", "--set", f"{name}={VALUES[name]}")
     assert_same_state(want, got)
@@ -136,8 +143,9 @@ def test_each_parameter_alone_matters_and_matches(runtime_solver, build_scene, t
 
 
 def test_defaults_equal_the_scene_without_runtime(runtime_solver, build_scene, tmp_path):
-    """Without --set, the run-time solver is the scene's solver: the same bits."""
-    plain = build_scene(scene("rt_plain", {"alpha": "0.02", "g": "9.81"}), "rt_plain")
+    """Without --set, the run-time solver is the scene's solver (its scalar pair loop): the same
+    bits."""
+    plain = build_scene(scene("rt_plain", {"alpha": "0.02", "g": "9.81"}), "rt_plain", *SCALAR)
     want, _ = run(plain, tmp_path, "plain")
     got, stats = run(runtime_solver, tmp_path, "runtime")
     assert_same_state(want, got)
@@ -174,7 +182,7 @@ def test_bad_set_is_a_usage_error(runtime_solver, tmp_path, args, message):
 
 
 def test_solver_without_runtime_parameters_refuses_set(build_scene, tmp_path):
-    plain = build_scene(scene("rt_plain", {"alpha": "0.02", "g": "9.81"}), "rt_plain")
+    plain = build_scene(scene("rt_plain", {"alpha": "0.02", "g": "9.81"}), "rt_plain", *SCALAR)
     r = plain.run("--set", "alpha=0.1", cwd=tmp_path, expect=1)
     assert "--set: this solver has no run-time parameters" in r.stderr
     assert "Run-time parameters" not in plain.run("--help", cwd=tmp_path).stdout
@@ -292,7 +300,7 @@ def test_set_equals_compiled_in_3d(build_scene, tmp_path):
     values = {"g": "6", "cfl": "0.1"}
     compiled = build_scene(SCENE_3D.replace("NAME", "rt3_compiled").replace("\\parameter{g}{9.81}", "")
                            + "".join(f"\\parameter{{{k}}}{{{v}}}\n" for k, v in values.items()),
-                           "rt3_compiled")
+                           "rt3_compiled", *SCALAR)
     runtime = build_scene(SCENE_3D.replace("NAME", "rt3_runtime") + "\\runtime{g}\n\\runtime{cfl}\n",
                           "rt3_runtime")
     want, _ = run(compiled, tmp_path, "compiled")
