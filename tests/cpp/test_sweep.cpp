@@ -12,6 +12,7 @@
 
 #include "mdsl/neighbour_grid.hpp"
 #include "mdsl/sweep.hpp"
+#include "sorted_cloud.hpp"
 
 using mdsl::real;
 
@@ -102,21 +103,12 @@ TEST_CASE("sweep on cells sorted along x: the x windows keep every pair within t
 
 TEST_CASE("sweep visits the pairs of a row in the same order with any thread count", "[sweep]") {
     const std::size_t n = 20000;  // above the grid's threshold for a parallel sort
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::array<std::vector<real>, 2> x;
-    for (std::size_t i = 0; i < n; ++i)
-        for (int d = 0; d < 2; ++d) x[d].push_back(real(u(rng)));
-    mdsl::CellGrid<2> grid({real(0), real(0)}, {real(1), real(1)}, real(0.02));
-    grid.build({x[0].data(), x[1].data()}, n);
-    std::array<std::vector<real>, 2> s;
-    for (int d = 0; d < 2; ++d)
-        for (std::size_t k = 0; k < n; ++k) s[d].push_back(x[d][grid.order()[k]]);
+    const mdsl_test::SortedSquare cloud(n, 3, real(0.02));
     const int threads_before = mdsl::max_threads();
     auto run = [&](int threads) {
         mdsl::set_threads(threads);
         std::vector<std::vector<Found>> got(n);
-        mdsl::sweep(grid, {s[0].data(), s[1].data()}, real(0.02 * 0.02), Collect<2>{got, 0});
+        mdsl::sweep(cloud.grid, cloud.pointers(), real(0.02 * 0.02), Collect<2>{got, 0});
         std::vector<std::uint32_t> flat;
         for (const auto& row : got)
             for (const Found& f : row) flat.push_back(f.j);

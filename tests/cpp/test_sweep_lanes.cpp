@@ -14,6 +14,7 @@
 #include "mdsl/lanes.hpp"
 #include "mdsl/neighbour_grid.hpp"
 #include "mdsl/sweep.hpp"
+#include "sorted_cloud.hpp"
 #include "test_support.hpp"
 
 using mdsl::real;
@@ -158,16 +159,7 @@ TEST_CASE("sweep_lanes in float lanes on cell-relative positions agrees to float
 TEST_CASE("sweep_lanes sums each row in the same order with any thread count", "[sweep][lanes]") {
     using V = mdsl::lanes::vector<float>;
     const std::size_t n = 20000;
-    std::mt19937 rng(7);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    std::array<std::vector<real>, 2> x;
-    for (std::size_t i = 0; i < n; ++i)
-        for (int d = 0; d < 2; ++d) x[d].push_back(real(u(rng)));
-    mdsl::CellGrid<2> grid({real(0), real(0)}, {real(1), real(1)}, real(0.02));
-    grid.build({x[0].data(), x[1].data()}, n);
-    std::array<std::vector<real>, 2> s;
-    for (int d = 0; d < 2; ++d)
-        for (std::size_t k = 0; k < n; ++k) s[d].push_back(x[d][grid.order()[k]]);
+    const mdsl_test::SortedSquare cloud(n, 7, real(0.02));
     std::vector<real> q(n);
     std::vector<float> qf(n);
     for (std::size_t i = 0; i < n; ++i) q[i] = real(std::cos(double(i))), qf[i] = float(q[i]);
@@ -175,7 +167,7 @@ TEST_CASE("sweep_lanes sums each row in the same order with any thread count", "
     auto run = [&](int threads) {
         mdsl::set_threads(threads);
         std::vector<Sums<2>> out(n);
-        mdsl::sweep_lanes<2, V>(grid, {s[0].data(), s[1].data()}, real(0.02 * 0.02), SumRows<2, V>{q, qf, out, 0});
+        mdsl::sweep_lanes<2, V>(cloud.grid, cloud.pointers(), real(0.02 * 0.02), SumRows<2, V>{q, qf, out, 0});
         std::vector<double> flat;
         for (const auto& r : out) flat.insert(flat.end(), {r.count, r.r2, r.q, r.rij[0], r.rij[1]});
         return flat;
