@@ -526,7 +526,6 @@ def context(program: ir.Program, cell_index_requested: str = "auto",
     out["lanes"] = loop != "scalar"
     out["pairs_default"] = PAIR_LOOPS[loop]
     out["pairs_line"] = _comment_text(why)
-    out["lanes_note"] = "models/registry.py, lanes"
     if program.motions:
         out["headers"] = out["headers"] + ["mdsl/wall_motion.hpp"]
     if program.runtime:

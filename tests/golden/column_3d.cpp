@@ -430,6 +430,18 @@ struct LaneSource {
         return a;
     }
 
+    // A row's state in the density and force lanes: its values and its lanes' sums, at 0.
+    struct State {
+        Row row;
+        mdsl::Rates<dim, Lane> rates;
+    };
+    State start(std::uint32_t i) const {
+        State state;
+        state.row = row(i);
+        state.rates = mdsl::Rates<dim, Lane>{};
+        return state;
+    }
+
     MDSL_INLINE LaneMask fluid_j(const LaneScalar* const* col, std::size_t k) const {
         return mdsl::lanes::load<Lane>(col[is_fluid], k) > Lane(LaneScalar(0.5));
     }
@@ -474,10 +486,7 @@ struct DensityLanes {
     LaneSource source;
     real* drho;
     static constexpr int columns = LaneSource::columns;
-    struct State {
-        LaneSource::Row row;
-        mdsl::Rates<dim, Lane> rates;
-    };
+    using State = LaneSource::State;
     static constexpr bool wall_rows_need_fluid = true;
     bool is_fluid(std::uint32_t j) const { return source.source.kind[j] == fluid; }
     // A dry cell's rows end unvisited: begin/end as the scalar rows', with their empty sums.
@@ -485,12 +494,7 @@ struct DensityLanes {
     void end(const State& state, std::uint32_t i) const { lane_end(state, i); }
     bool wants(std::uint32_t) const { return true; }
     const LaneScalar* column(int c) const { return source.column[c]; }
-    State lane_begin(std::uint32_t i) const {
-        State state;
-        state.row = source.row(i);
-        state.rates = mdsl::Rates<dim, Lane>{};
-        return state;
-    }
+    State lane_begin(std::uint32_t i) const { return source.start(i); }
     MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
                    const Lane& r2, const LaneMask& in) const {
         // A wall row's terms come from its fluid neighbours only.
@@ -513,18 +517,10 @@ struct ForceLanes {
     std::array<real*, dim> acc;
     real* approach;
     static constexpr int columns = LaneSource::columns;
-    struct State {
-        LaneSource::Row row;
-        mdsl::Rates<dim, Lane> rates;
-    };
+    using State = LaneSource::State;
     bool wants(std::uint32_t i) const { return source.source.kind[i] == fluid; }
     const LaneScalar* column(int c) const { return source.column[c]; }
-    State lane_begin(std::uint32_t i) const {
-        State state;
-        state.row = source.row(i);
-        state.rates = mdsl::Rates<dim, Lane>{};
-        return state;
-    }
+    State lane_begin(std::uint32_t i) const { return source.start(i); }
     MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
                    const Lane& r2, const LaneMask& in) const {
         add(state.row, state.rates, col, k, rij, r2, in);
@@ -721,7 +717,7 @@ int run_solver(int argc, char** argv, mdsl::RunHooks* hooks) {
     info.every = output_every;
     info.out_dir = "column_3d_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "7610f4c712b3392e22a4f2009da9d84e53c31a415ccbfb862649ff6c6c239334",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "9ccf31f741b5be308bd28fbdb5432afbe6ad31be8875ba5949d5d3ee88a10d0a",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {

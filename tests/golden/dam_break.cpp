@@ -413,6 +413,18 @@ struct LaneSource {
         return a;
     }
 
+    // A row's state in the density and force lanes: its values and its lanes' sums, at 0.
+    struct State {
+        Row row;
+        mdsl::Rates<dim, Lane> rates;
+    };
+    State start(std::uint32_t i) const {
+        State state;
+        state.row = row(i);
+        state.rates = mdsl::Rates<dim, Lane>{};
+        return state;
+    }
+
     MDSL_INLINE LaneMask fluid_j(const LaneScalar* const* col, std::size_t k) const {
         return mdsl::lanes::load<Lane>(col[is_fluid], k) > Lane(LaneScalar(0.5));
     }
@@ -457,10 +469,7 @@ struct DensityLanes {
     LaneSource source;
     real* drho;
     static constexpr int columns = LaneSource::columns;
-    struct State {
-        LaneSource::Row row;
-        mdsl::Rates<dim, Lane> rates;
-    };
+    using State = LaneSource::State;
     static constexpr bool wall_rows_need_fluid = true;
     bool is_fluid(std::uint32_t j) const { return source.source.kind[j] == fluid; }
     // A dry cell's rows end unvisited: begin/end as the scalar rows', with their empty sums.
@@ -468,12 +477,7 @@ struct DensityLanes {
     void end(const State& state, std::uint32_t i) const { lane_end(state, i); }
     bool wants(std::uint32_t) const { return true; }
     const LaneScalar* column(int c) const { return source.column[c]; }
-    State lane_begin(std::uint32_t i) const {
-        State state;
-        state.row = source.row(i);
-        state.rates = mdsl::Rates<dim, Lane>{};
-        return state;
-    }
+    State lane_begin(std::uint32_t i) const { return source.start(i); }
     MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
                    const Lane& r2, const LaneMask& in) const {
         // A wall row's terms come from its fluid neighbours only.
@@ -496,18 +500,10 @@ struct ForceLanes {
     std::array<real*, dim> acc;
     real* approach;
     static constexpr int columns = LaneSource::columns;
-    struct State {
-        LaneSource::Row row;
-        mdsl::Rates<dim, Lane> rates;
-    };
+    using State = LaneSource::State;
     bool wants(std::uint32_t i) const { return source.source.kind[i] == fluid; }
     const LaneScalar* column(int c) const { return source.column[c]; }
-    State lane_begin(std::uint32_t i) const {
-        State state;
-        state.row = source.row(i);
-        state.rates = mdsl::Rates<dim, Lane>{};
-        return state;
-    }
+    State lane_begin(std::uint32_t i) const { return source.start(i); }
     MDSL_INLINE void lane_pair(State& state, const LaneScalar* const* col, std::size_t k, const std::array<Lane, dim>& rij,
                    const Lane& r2, const LaneMask& in) const {
         add(state.row, state.rates, col, k, rij, r2, in);
@@ -703,7 +699,7 @@ int run_solver(int argc, char** argv, mdsl::RunHooks* hooks) {
     info.every = output_every;
     info.out_dir = "dam_break_out";
     // Which build this is, for the checkpoints it writes and continues (checkpoint.hpp).
-    const mdsl::CheckpointIdentity identity{info.scene_name, "c4ef3412886af1ebb2d7c9c305377d5859ff667b5a3293c873dbd2af45763d65",
+    const mdsl::CheckpointIdentity identity{info.scene_name, "3be90552c025c93868159816d45f5a4b434ed3a2686f045482e121c98c95b05f",
                                             mdsl::CheckpointIdentity::precision_of_build(), "0.1.0"};
     const char* doing = "reading the command line";  // for the message if memory runs out
     try {
